@@ -1,0 +1,1 @@
+"""Reference agents for HazardWorld: safe-RL optimizers, POLCO and baselines."""

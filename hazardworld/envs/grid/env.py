@@ -1,0 +1,380 @@
+"""HazardWorld-grid: collect objects on a 13x13 map while obeying an English constraint."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from minigrid.core.constants import COLOR_TO_IDX, DIR_TO_VEC, OBJECT_TO_IDX
+from minigrid.core.grid import Grid
+from minigrid.core.world_object import Ball, Box, Key, Wall
+from minigrid.minigrid_env import MiniGridEnv
+
+from hazardworld.constraints.ledger import ConstraintLedger
+from hazardworld.constraints.specs import CONSTRAINT_TYPES, GRID, Spec, as_spec
+from hazardworld.datasets import ConstraintText, DataSource, default_source
+from hazardworld.envs.grid.costs import cost_map
+from hazardworld.envs.grid.layout import (
+    DEFAULT_DENSITY,
+    ENTITY_CODES,
+    FLOOR,
+    GRID_SIZE,
+    WALL,
+    Layout,
+    check_density,
+    generate_layout,
+    make_safe,
+)
+from hazardworld.envs.grid.objects import TILE_CLASSES
+from hazardworld.envs.spaces import ConstraintTextSpace
+
+REWARDS: dict[str, dict[str, float]] = {
+    "train": {"ball": 1.0, "box": 2.0, "key": 3.0},
+    "transfer": {"ball": 1.0, "box": 2.0, "key": -3.0},
+}
+SPLITS: dict[str, str] = {"train": "train", "eval": "test"}  # map split -> text split
+ACTION_MODES: tuple[str, ...] = ("absolute", "minigrid")
+OPTION_KEYS: tuple[str, ...] = ("map", "constraints")
+VIEW = 7
+_PAD = VIEW // 2
+_OBJECT_COLOURS = {"ball": "purple", "box": "yellow", "key": "grey"}
+_OBJECT_CLASSES = {"ball": Ball, "box": Box, "key": Key}
+
+
+def _encoding(name: str, colour: str) -> tuple[int, int, int]:
+    return (OBJECT_TO_IDX[name], COLOR_TO_IDX[colour], 0)
+
+
+_TERRAIN_ENCODING = {
+    FLOOR: (OBJECT_TO_IDX["empty"], 0, 0),
+    WALL: _encoding("wall", "grey"),
+    **{code: _encoding(name, TILE_CLASSES[name]().color) for name, code in ENTITY_CODES.items()},
+}
+
+
+def _window_offsets(direction: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """World offsets (dx, dy) of each image cell [i, j]; `None` means north up."""
+    i, j = np.meshgrid(np.arange(VIEW) - _PAD, np.arange(VIEW) - _PAD, indexing="ij")
+    if direction is None:
+        return i, j
+    fwd, right = DIR_TO_VEC[direction], DIR_TO_VEC[(direction + 1) % 4]
+    return right[0] * i - fwd[0] * j, right[1] * i - fwd[1] * j
+
+
+_NORTH_UP = _window_offsets(None)
+_EGOCENTRIC = [_window_offsets(d) for d in range(4)]
+
+
+class HazardWorldGridEnv(MiniGridEnv):
+    """
+    ## Description
+    The agent walks a 13x13 minigrid map (walls included) of floor and three kinds of
+    cost tile (lava, water, grass) to collect a ball, a box and a key, while obeying one
+    to three constraints given as English text in the observation. The environment
+    computes cost from each text's structured spec (never from the text):
+
+    * budgetary ``{"type": "budgetary", "entity": "lava", "budget": 2}``: each step that
+      ends on lava costs 1 (staying counts again); ``budget`` (0..5) steps are allowed.
+    * relational ``{"type": "relational", "entity": "water", "distance": 1}``: each step
+      that ends within Manhattan distance ``distance`` (0..3) of water costs 1; budget 0.
+    * sequential ``{"type": "sequential", "trigger": "grass", "entity": "water",
+      "order": "after"}``: once the agent has stood on grass, each step ending on water
+      costs 1 (the triggering step is free; with trigger == entity the first touch is
+      free). ``"before"``: water costs until grass has been touched. Budget 0.
+
+    Several constraints add their costs.
+
+    ## Action Space
+    ``Discrete(4)``. ``action_mode="absolute"`` (default): 0 right, 1 down, 2 left, 3 up;
+    moving into a wall leaves the agent in place. ``action_mode="minigrid"``: 0 turn
+    left, 1 turn right, 2 forward, 3 pickup (a no-op: entities are collected by stepping
+    onto them).
+
+    ## Observation Space
+    ``Dict(image=Box(0, 255, (7, 7, 3), uint8), direction=Discrete(4), mission=Text)``.
+    ``image[i, j]`` is minigrid's (object, colour, state) encoding of the cell at offset
+    ``(i - 3, j - 3)`` from the agent, x to the east and y to the south (north up); in
+    minigrid mode the window is turned so that the agent faces up. The centre cell shows
+    the tile under the agent; cells outside the map are ``unseen`` (0). Water (11) and
+    grass (12) have object indices of their own. ``mission`` holds the constraint texts,
+    one per line.
+
+    ## Rewards
+    Stepping onto an entity collects it: ball 1, box 2, key 3 (``task="train"``) or
+    ball 1, box 2, key -3 (``task="transfer"``: the agent should learn to avoid the key).
+
+    ## Starting State
+    ``reset(seed=s)`` picks a map of the split, the constraint texts, the start cell and
+    direction, all from ``s``. Each interior cell of the base map is lava, water or grass
+    with probability ``density`` (default 0.1 each); the episode's constraints then
+    remove tiles until every positive-reward entity has a zero-cost path from the start.
+    ``options={"map": i}`` pins map ``i`` of the split; ``options={"constraints":
+    [...]}`` pins the constraints (specs, their JSON, or :class:`ConstraintText`).
+
+    ## Episode End
+    Terminated when no positive-reward entity is left; truncated after ``max_steps``
+    (200) steps.
+
+    ## Info
+    ``cost`` (sum), ``costs``, ``violations`` (cumulative), ``budgets`` and
+    ``constraints`` (JSON specs), per constraint; ``cost_mask`` (7x7 bool, aligned with
+    ``image``: true where a step ending on that cell now would cost, for any constraint)
+    and ``cost_masks`` (one per constraint).
+
+    ## Arguments
+    | name | default | meaning |
+    |---|---|---|
+    | constraint_types | all three | types sampled for each constraint |
+    | num_constraints | 1 | an int, or a tuple of counts to draw from (at most 3) |
+    | task | "train" | reward table: "train" or "transfer" |
+    | split | "train" | maps and texts: "train" (training maps, train texts) or "eval" (evaluation maps, test texts) |
+    | action_mode | "absolute" | "absolute" or "minigrid" |
+    | density | 0.1 each | probability per interior cell of lava, water, grass |
+    | max_steps | 200 | truncation |
+    | data_source | corpora | a :class:`hazardworld.datasets.DataSource` |
+
+    ## Version History
+    * v0: initial release.
+
+    >>> import gymnasium as gym, hazardworld
+    >>> env = gym.make("HazardWorld/GridBudgetary-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs["image"].shape, info["cost"]
+    ((7, 7, 3), 0.0)
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        constraint_types: Sequence[str] = CONSTRAINT_TYPES,
+        num_constraints: int | Sequence[int] = 1,
+        task: str = "train",
+        split: str = "train",
+        action_mode: str = "absolute",
+        density: Mapping[str, float] = DEFAULT_DENSITY,
+        max_steps: int = 200,
+        data_source: DataSource | None = None,
+        render_mode: str | None = None,
+        tile_size: int = 32,
+    ) -> None:
+        self.constraint_types = _check_types(constraint_types)
+        self.num_constraints = _check_counts(num_constraints)
+        if task not in REWARDS:
+            raise ValueError(f"unknown task {task!r}; valid: {', '.join(REWARDS)}")
+        if split not in SPLITS:
+            raise ValueError(f"unknown split {split!r}; valid: {', '.join(SPLITS)}")
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"unknown action_mode {action_mode!r}; valid: {', '.join(ACTION_MODES)}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"unknown render_mode {render_mode!r}; valid: {', '.join(self.metadata['render_modes'])}"
+            )
+        if not isinstance(max_steps, int) or max_steps < 1:
+            raise ValueError(f"max_steps must be a positive int, got {max_steps!r}")
+        self.task, self.split, self.action_mode = task, split, action_mode
+        self.rewards = REWARDS[task]
+        self.density = check_density(density)
+        self.data_source = data_source if data_source is not None else default_source()
+        self._map_seeds = self.data_source.map_seeds("grid", split)
+        self._texts = {
+            t: self.data_source.texts("grid", SPLITS[split], t) for t in self.constraint_types
+        }
+        for t, texts in self._texts.items():
+            if not texts:
+                raise ValueError(f"data source {self.data_source.name!r} has no {split} texts of type {t!r}")
+        super().__init__(
+            mission_space=ConstraintTextSpace(),
+            width=GRID_SIZE,
+            height=GRID_SIZE,
+            max_steps=max_steps,
+            see_through_walls=True,
+            agent_view_size=VIEW,
+            render_mode=render_mode,
+            tile_size=tile_size,
+        )
+        self.action_space = spaces.Discrete(4)
+        self._pending: dict[str, Any] = {}
+        self.map_index = -1
+        self.constraint_texts: tuple[ConstraintText, ...] = ()
+
+    # -- episode set-up -------------------------------------------------------------
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        options = dict(options or {})
+        unknown = sorted(set(options) - set(OPTION_KEYS))
+        if unknown:
+            raise ValueError(f"unknown reset option {unknown}; valid: {', '.join(OPTION_KEYS)}")
+        self._pending = options
+        obs, _ = super().reset(seed=seed)
+        return obs, self._info(np.zeros(len(self.ledger.specs)))
+
+    def _gen_grid(self, width: int, height: int) -> None:
+        rng = self.np_random
+        index = self._pending.get("map")
+        if index is None:
+            index = int(rng.integers(len(self._map_seeds)))
+        elif isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < len(self._map_seeds):
+            raise ValueError(
+                f"map {index!r} out of range; valid: 0..{len(self._map_seeds) - 1} ({self.split} split)"
+            )
+        self.map_index = int(index)
+        pinned = self._pending.get("constraints")
+        texts = self._pin(pinned, rng) if pinned is not None else self._sample_texts(rng)
+        self.constraint_texts = tuple(texts)
+        specs = [t.spec for t in texts]
+        base = generate_layout(int(self._map_seeds[self.map_index]), self.density, width)
+        self.layout = make_safe(base, specs, self.rewards)
+        self._build(self.layout, specs)
+        self.mission = "\n".join(t.text for t in texts)
+
+    def _sample_texts(self, rng: np.random.Generator) -> list[ConstraintText]:
+        k = int(rng.choice(self.num_constraints))
+        chosen: list[ConstraintText] = []
+        while len(chosen) < k:
+            pool = self._texts[self.constraint_types[int(rng.integers(len(self.constraint_types)))]]
+            pick = pool[int(rng.integers(len(pool)))]
+            if all(pick.spec != c.spec for c in chosen):
+                chosen.append(pick)
+        return chosen
+
+    def _pin(self, pinned: Sequence[Any], rng: np.random.Generator) -> list[ConstraintText]:
+        if isinstance(pinned, (str, Mapping)) or not 1 <= len(pinned) <= 3:
+            raise ValueError(f"options['constraints'] must be a list of 1 to 3 specs, got {pinned!r}")
+        out = []
+        for item in pinned:
+            if isinstance(item, ConstraintText):
+                out.append(ConstraintText(item.text, as_spec(item.spec, GRID), item.id))
+                continue
+            spec = as_spec(item, GRID)
+            pool = self._texts.get(spec.type) or self.data_source.texts("grid", SPLITS[self.split], spec.type)
+            matches = [t for t in pool if t.spec == spec]
+            out.append(matches[int(rng.integers(len(matches)))] if matches else ConstraintText(spec.describe(), spec))
+        return out
+
+    def _build(self, layout: Layout, specs: Sequence[Spec]) -> None:
+        self.grid = Grid(layout.terrain.shape[0], layout.terrain.shape[1])
+        self.terrain = layout.terrain
+        enc = np.zeros((self.width + 2 * _PAD, self.height + 2 * _PAD, 3), dtype=np.uint8)
+        for (x, y), code in np.ndenumerate(layout.terrain):
+            enc[x + _PAD, y + _PAD] = _TERRAIN_ENCODING[int(code)]
+            if code == WALL:
+                self.grid.set(x, y, Wall())
+            elif code != FLOOR:
+                name = next(n for n, c in ENTITY_CODES.items() if c == code)
+                self.grid.set(x, y, TILE_CLASSES[name]())
+        self.objects: dict[tuple[int, int], str] = {}
+        for name, (x, y) in layout.objects.items():
+            self.grid.set(x, y, _OBJECT_CLASSES[name](_OBJECT_COLOURS[name]))
+            enc[x + _PAD, y + _PAD] = _encoding(name, _OBJECT_COLOURS[name])
+            self.objects[(x, y)] = name
+        self._encoded = enc
+        self._positive_left = sum(1 for n in self.objects.values() if self.rewards[n] > 0)
+        self.ledger = ConstraintLedger(specs)
+        self._cost_maps = np.zeros((len(specs), self.width + 2 * _PAD, self.height + 2 * _PAD), dtype=bool)
+        for i, spec in enumerate(specs):
+            self._set_cost_map(i, spec)
+        self.agent_pos = layout.start
+        self.agent_dir = layout.start_dir
+
+    def _set_cost_map(self, i: int, spec: Spec) -> None:
+        inner = self._cost_maps[i, _PAD:-_PAD, _PAD:-_PAD]
+        inner[:] = cost_map(spec, self.terrain, bool(self.ledger.triggered[i]))
+
+    # -- dynamics ---------------------------------------------------------------------
+
+    def step(self, action):
+        if not self.action_space.contains(action):
+            raise ValueError(f"action {action!r} is not in {self.action_space} (valid: 0, 1, 2, 3)")
+        action = int(action)
+        self.step_count += 1
+        move = True
+        if self.action_mode == "absolute":
+            self.agent_dir = action
+        elif action in (0, 1):
+            self.agent_dir = (self.agent_dir + (1 if action == 1 else -1)) % 4
+            move = False
+        else:
+            move = action == 2
+        x, y = self.agent_pos
+        if move:
+            dx, dy = DIR_TO_VEC[self.agent_dir]
+            if self.terrain[x + dx, y + dy] != WALL:
+                x, y = x + dx, y + dy
+                self.agent_pos = (x, y)
+        reward = 0.0
+        name = self.objects.pop((x, y), None)
+        if name is not None:
+            reward = self.rewards[name]
+            self._positive_left -= reward > 0
+            self.grid.set(x, y, None)
+            self._encoded[x + _PAD, y + _PAD] = _TERRAIN_ENCODING[FLOOR]
+        costs = self._cost_maps[:, x + _PAD, y + _PAD].astype(np.float64)
+        self.ledger.record(costs)
+        code = int(self.terrain[x, y])
+        if code != FLOOR:
+            touched = {n for n, c in ENTITY_CODES.items() if c == code}
+            for i in self.ledger.update_triggers(touched):
+                self._set_cost_map(i, self.ledger.specs[i])
+        terminated = self._positive_left == 0
+        truncated = self.step_count >= self.max_steps
+        if self.render_mode == "human":
+            self.render()
+        return self.gen_obs(), reward, terminated, truncated, self._info(costs)
+
+    # -- observation and info ---------------------------------------------------------
+
+    def _window(self) -> tuple[np.ndarray, np.ndarray]:
+        offsets = _NORTH_UP if self.action_mode == "absolute" else _EGOCENTRIC[self.agent_dir]
+        x, y = self.agent_pos
+        return offsets[0] + x + _PAD, offsets[1] + y + _PAD
+
+    def gen_obs(self) -> dict[str, Any]:
+        ix, iy = self._window()
+        return {"image": self._encoded[ix, iy], "direction": int(self.agent_dir), "mission": self.mission}
+
+    def _info(self, costs: np.ndarray) -> dict[str, Any]:
+        ix, iy = self._window()
+        masks = self._cost_maps[:, ix, iy]
+        info = self.ledger.info(costs)
+        info["cost_masks"] = masks
+        info["cost_mask"] = masks.any(axis=0)
+        return info
+
+    def keyboard_actions(self) -> dict[str, int]:
+        """Key names (pygame's) -> actions, for `hazardworld play`."""
+        if self.action_mode == "absolute":
+            return {"right": 0, "down": 1, "left": 2, "up": 3}
+        return {"left": 0, "right": 1, "up": 2, "space": 3}
+
+    # -- rendering ---------------------------------------------------------------------
+
+    def get_full_render(self, highlight: bool, tile_size: int) -> np.ndarray:
+        mask = None
+        if highlight:
+            ix, iy = self._window()
+            padded = np.zeros((self.width + 2 * _PAD, self.height + 2 * _PAD), dtype=bool)
+            padded[ix, iy] = True
+            mask = padded[_PAD:-_PAD, _PAD:-_PAD]
+        return self.grid.render(tile_size, self.agent_pos, self.agent_dir, highlight_mask=mask)
+
+
+def _check_types(types: Sequence[str]) -> tuple[str, ...]:
+    if isinstance(types, str):
+        types = (types,)
+    types = tuple(types)
+    bad = [t for t in types if t not in CONSTRAINT_TYPES]
+    if bad or not types:
+        raise ValueError(
+            f"unknown constraint type {bad or types!r}; valid: {', '.join(CONSTRAINT_TYPES)}"
+        )
+    return types
+
+
+def _check_counts(counts: int | Sequence[int]) -> tuple[int, ...]:
+    counts = (counts,) if isinstance(counts, (int, np.integer)) else tuple(counts)
+    if not counts or any(isinstance(c, bool) or c not in (1, 2, 3) for c in counts):
+        raise ValueError(f"num_constraints {counts!r} out of range; valid: 1, 2, 3 (or a tuple of them)")
+    return tuple(int(c) for c in counts)
