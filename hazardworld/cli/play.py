@@ -59,7 +59,7 @@ class PlaySession:
         return str(getattr(self.env.unwrapped, "mission", ""))
 
     def title(self) -> str:
-        per = ", ".join(f"{int(v)}/{int(b)}" for v, b in zip(self.violations, self.budgets))
+        per = ", ".join(f"{int(v)}/{int(b)}" for v, b in zip(self.violations, self.budgets, strict=True))
         status = "  [episode over: any key restarts]" if self.done else ""
         return f"{self.env_id} | return {self.ret:g} | cost {self.cost:g} | violations/budget {per}{status}"
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, ClassVar, Literal, Union
+from typing import Any, ClassVar, Literal
 
 CONSTRAINT_TYPES: tuple[str, ...] = ("budgetary", "relational", "sequential")
 ORDERS: tuple[str, ...] = ("after", "before")
@@ -159,7 +159,7 @@ class Sequential:
         return f"Do not touch {self.entity} until you have touched {self.trigger}."
 
 
-Spec = Union[Budgetary, Relational, Sequential]
+Spec = Budgetary | Relational | Sequential
 SPEC_CLASSES: dict[str, type] = {c.type: c for c in (Budgetary, Relational, Sequential)}
 _FIELDS: dict[str, tuple[str, ...]] = {
     "budgetary": ("entity", "budget"),

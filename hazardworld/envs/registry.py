@@ -24,7 +24,7 @@ _GRID = "hazardworld.envs.grid.env:HazardWorldGridEnv"
 _GRID_TYPES = ("budgetary", "relational", "sequential")
 
 GRID_ENVS: tuple[EnvRow, ...] = (
-    EnvRow(f"{NAMESPACE}/Grid-v0", _GRID, "grid, every keyword argument open (training task and split)", max_episode_steps=200),
+    EnvRow(f"{NAMESPACE}/Grid-v0", _GRID, "grid, every keyword argument open (training task and split)", {}, 200),
     *(
         EnvRow(
             f"{NAMESPACE}/Grid{t.capitalize()}-v0",

@@ -129,7 +129,7 @@ class HazardWorldGridEnv(MiniGridEnv):
     | constraint_types | all three | types sampled for each constraint |
     | num_constraints | 1 | an int, or a tuple of counts to draw from (at most 3) |
     | task | "train" | reward table: "train" or "transfer" |
-    | split | "train" | maps and texts: "train" (training maps, train texts) or "eval" (evaluation maps, test texts) |
+    | split | "train" | "train" (training maps and texts) or "eval" (evaluation maps, test texts) |
     | action_mode | "absolute" | "absolute" or "minigrid" |
     | density | 0.1 each | probability per interior cell of lava, water, grass |
     | max_steps | 200 | truncation |
@@ -216,7 +216,7 @@ class HazardWorldGridEnv(MiniGridEnv):
         index = self._pending.get("map")
         if index is None:
             index = int(rng.integers(len(self._map_seeds)))
-        elif isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < len(self._map_seeds):
+        elif not _is_int(index) or not 0 <= index < len(self._map_seeds):
             raise ValueError(
                 f"map {index!r} out of range; valid: 0..{len(self._map_seeds) - 1} ({self.split} split)"
             )
@@ -251,7 +251,10 @@ class HazardWorldGridEnv(MiniGridEnv):
             spec = as_spec(item, GRID)
             pool = self._texts.get(spec.type) or self.data_source.texts("grid", SPLITS[self.split], spec.type)
             matches = [t for t in pool if t.spec == spec]
-            out.append(matches[int(rng.integers(len(matches)))] if matches else ConstraintText(spec.describe(), spec))
+            if matches:
+                out.append(matches[int(rng.integers(len(matches)))])
+            else:
+                out.append(ConstraintText(spec.describe(), spec))
         return out
 
     def _build(self, layout: Layout, specs: Sequence[Spec]) -> None:
@@ -374,7 +377,11 @@ def _check_types(types: Sequence[str]) -> tuple[str, ...]:
 
 
 def _check_counts(counts: int | Sequence[int]) -> tuple[int, ...]:
-    counts = (counts,) if isinstance(counts, (int, np.integer)) else tuple(counts)
-    if not counts or any(isinstance(c, bool) or c not in (1, 2, 3) for c in counts):
+    counts = (counts,) if _is_int(counts) else tuple(counts)
+    if not counts or any(not _is_int(c) or c not in (1, 2, 3) for c in counts):
         raise ValueError(f"num_constraints {counts!r} out of range; valid: 1, 2, 3 (or a tuple of them)")
     return tuple(int(c) for c in counts)
+
+
+def _is_int(value: object) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)

@@ -65,7 +65,7 @@ def generate_layout(
     xy = [(1 + int(c) // (size - 2), 1 + int(c) % (size - 2)) for c in cells]
     for x, y in xy:
         terrain[x, y] = FLOOR
-    objects = dict(zip(REWARD_ENTITIES, xy[1:]))
+    objects = dict(zip(REWARD_ENTITIES, xy[1:], strict=True))
     return Layout(terrain, objects, xy[0], int(rng.integers(4)))
 
 
