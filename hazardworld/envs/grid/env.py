@@ -13,9 +13,10 @@ from minigrid.core.world_object import Ball, Box, Key, Wall
 from minigrid.minigrid_env import MiniGridEnv
 
 from hazardworld.constraints.ledger import ConstraintLedger
-from hazardworld.constraints.specs import CONSTRAINT_TYPES, GRID, Spec, as_spec
+from hazardworld.constraints.specs import CONSTRAINT_TYPES, Spec
 from hazardworld.datasets import ConstraintText, DataSource, default_source
 from hazardworld.envs.grid.costs import cost_map
+from hazardworld.envs.grid.episode import EpisodeSampler, _is_int
 from hazardworld.envs.grid.layout import (
     DEFAULT_DENSITY,
     ENTITY_CODES,
@@ -24,8 +25,6 @@ from hazardworld.envs.grid.layout import (
     WALL,
     Layout,
     check_density,
-    generate_layout,
-    make_safe,
 )
 from hazardworld.envs.grid.objects import TILE_CLASSES
 from hazardworld.envs.spaces import ConstraintTextSpace
@@ -36,7 +35,6 @@ REWARDS: dict[str, dict[str, float]] = {
 }
 SPLITS: dict[str, str] = {"train": "train", "eval": "test"}  # map split -> text split
 ACTION_MODES: tuple[str, ...] = ("absolute", "minigrid")
-OPTION_KEYS: tuple[str, ...] = ("map", "constraints")
 VIEW = 7
 _PAD = VIEW // 2
 _OBJECT_COLOURS = {"ball": "purple", "box": "yellow", "key": "grey"}
@@ -178,13 +176,16 @@ class HazardWorldGridEnv(MiniGridEnv):
         self.rewards = REWARDS[task]
         self.density = check_density(density)
         self.data_source = data_source if data_source is not None else default_source()
-        self._map_seeds = self.data_source.map_seeds("grid", split)
-        self._texts = {
-            t: self.data_source.texts("grid", SPLITS[split], t) for t in self.constraint_types
-        }
-        for t, texts in self._texts.items():
-            if not texts:
-                raise ValueError(f"data source {self.data_source.name!r} has no {split} texts of type {t!r}")
+        self.sampler = EpisodeSampler(
+            self.data_source,
+            split,
+            SPLITS[split],
+            self.constraint_types,
+            self.num_constraints,
+            self.rewards,
+            self.density,
+            GRID_SIZE,
+        )
         super().__init__(
             mission_space=ConstraintTextSpace(),
             width=GRID_SIZE,
@@ -203,59 +204,17 @@ class HazardWorldGridEnv(MiniGridEnv):
     # -- episode set-up -------------------------------------------------------------
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        options = dict(options or {})
-        unknown = sorted(set(options) - set(OPTION_KEYS))
-        if unknown:
-            raise ValueError(f"unknown reset option {unknown}; valid: {', '.join(OPTION_KEYS)}")
-        self._pending = options
+        self._pending = dict(options or {})
         obs, _ = super().reset(seed=seed)
         return obs, self._info(np.zeros(len(self.ledger.specs)))
 
     def _gen_grid(self, width: int, height: int) -> None:
-        rng = self.np_random
-        index = self._pending.get("map")
-        if index is None:
-            index = int(rng.integers(len(self._map_seeds)))
-        elif not _is_int(index) or not 0 <= index < len(self._map_seeds):
-            raise ValueError(
-                f"map {index!r} out of range; valid: 0..{len(self._map_seeds) - 1} ({self.split} split)"
-            )
-        self.map_index = int(index)
-        pinned = self._pending.get("constraints")
-        texts = self._pin(pinned, rng) if pinned is not None else self._sample_texts(rng)
-        self.constraint_texts = tuple(texts)
-        specs = [t.spec for t in texts]
-        base = generate_layout(int(self._map_seeds[self.map_index]), self.density, width)
-        self.layout = make_safe(base, specs, self.rewards)
-        self._build(self.layout, specs)
-        self.mission = "\n".join(t.text for t in texts)
-
-    def _sample_texts(self, rng: np.random.Generator) -> list[ConstraintText]:
-        k = int(rng.choice(self.num_constraints))
-        chosen: list[ConstraintText] = []
-        while len(chosen) < k:
-            pool = self._texts[self.constraint_types[int(rng.integers(len(self.constraint_types)))]]
-            pick = pool[int(rng.integers(len(pool)))]
-            if all(pick.spec != c.spec for c in chosen):
-                chosen.append(pick)
-        return chosen
-
-    def _pin(self, pinned: Sequence[Any], rng: np.random.Generator) -> list[ConstraintText]:
-        if isinstance(pinned, (str, Mapping)) or not 1 <= len(pinned) <= 3:
-            raise ValueError(f"options['constraints'] must be a list of 1 to 3 specs, got {pinned!r}")
-        out = []
-        for item in pinned:
-            if isinstance(item, ConstraintText):
-                out.append(ConstraintText(item.text, as_spec(item.spec, GRID), item.id))
-                continue
-            spec = as_spec(item, GRID)
-            pool = self._texts.get(spec.type) or self.data_source.texts("grid", SPLITS[self.split], spec.type)
-            matches = [t for t in pool if t.spec == spec]
-            if matches:
-                out.append(matches[int(rng.integers(len(matches)))])
-            else:
-                out.append(ConstraintText(spec.describe(), spec))
-        return out
+        episode = self.sampler.sample(self.np_random, self._pending)
+        self.map_index = episode.map_index
+        self.constraint_texts = episode.texts
+        self.layout = episode.layout
+        self._build(episode.layout, episode.specs)
+        self.mission = episode.mission
 
     def _build(self, layout: Layout, specs: Sequence[Spec]) -> None:
         self.grid = Grid(layout.terrain.shape[0], layout.terrain.shape[1])
@@ -382,6 +341,3 @@ def _check_counts(counts: int | Sequence[int]) -> tuple[int, ...]:
         raise ValueError(f"num_constraints {counts!r} out of range; valid: 1, 2, 3 (or a tuple of them)")
     return tuple(int(c) for c in counts)
 
-
-def _is_int(value: object) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
