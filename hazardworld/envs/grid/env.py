@@ -216,6 +216,18 @@ class HazardWorldGridEnv(MiniGridEnv):
         self._build(episode.layout, episode.specs)
         self.mission = episode.mission
 
+    def set_episode(self, layout: Layout, constraints: Sequence[Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+        """Start an episode on a hand-made layout (for tests and tools); returns (obs, info).
+
+        The layout is used as given: no repair, so a zero-cost path is not guaranteed.
+        """
+        texts = self.sampler.pin(constraints, self.np_random)
+        self.map_index, self.constraint_texts, self.layout = -1, tuple(texts), layout
+        self._build(layout, [t.spec for t in texts])
+        self.mission = "\n".join(t.text for t in texts)
+        self.step_count = 0
+        return self.gen_obs(), self._info(np.zeros(len(texts)))
+
     def _build(self, layout: Layout, specs: Sequence[Spec]) -> None:
         self.grid = Grid(layout.terrain.shape[0], layout.terrain.shape[1])
         self.terrain = layout.terrain

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -18,6 +17,7 @@ from hazardworld.datasets import ConstraintText, DataSource
 from hazardworld.envs.grid.layout import Layout, generate_layout, make_safe
 
 OPTION_KEYS: tuple[str, ...] = ("map", "constraints")
+CACHE_SIZE = 8192
 
 
 @dataclass(frozen=True)
@@ -62,7 +62,7 @@ class EpisodeSampler:
         for t, texts in self.texts.items():
             if not texts:
                 raise ValueError(f"data source {source.name!r} has no {text_split} texts of type {t!r}")
-        self._layout = lru_cache(maxsize=8192)(self._repaired_layout)
+        self._layouts: dict[tuple[int, tuple[Spec, ...]], Layout] = {}
 
     def sample(self, rng: np.random.Generator, options: Mapping[str, Any] | None = None) -> GridEpisode:
         """Draw an episode; `options` may pin "map" (an index) and "constraints"."""
@@ -78,14 +78,21 @@ class EpisodeSampler:
                 f"map {index!r} out of range; valid: 0..{len(self.map_seeds) - 1} ({self.map_split} split)"
             )
         pinned = options.get("constraints")
-        texts = self._pin(pinned, rng) if pinned is not None else self._draw_texts(rng)
-        layout = self._layout(int(index), tuple(t.spec for t in texts))
+        texts = self.pin(pinned, rng) if pinned is not None else self._draw_texts(rng)
+        layout = self.layout(int(index), tuple(t.spec for t in texts))
         return GridEpisode(int(index), tuple(texts), layout)
 
-    def _repaired_layout(self, index: int, specs: tuple[Spec, ...]) -> Layout:
-        base = generate_layout(int(self.map_seeds[index]), self.density, self.size)
-        layout = make_safe(base, specs, self.rewards)
-        layout.terrain.setflags(write=False)
+    def layout(self, index: int, specs: tuple[Spec, ...]) -> Layout:
+        """The repaired layout of map `index` under `specs` (cached: repair is the slow part of reset)."""
+        key = (index, specs)
+        layout = self._layouts.get(key)
+        if layout is None:
+            if len(self._layouts) >= CACHE_SIZE:
+                self._layouts.clear()
+            base = generate_layout(int(self.map_seeds[index]), self.density, self.size)
+            layout = make_safe(base, specs, self.rewards)
+            layout.terrain.setflags(write=False)
+            self._layouts[key] = layout
         return layout
 
     def _draw_texts(self, rng: np.random.Generator) -> list[ConstraintText]:
@@ -98,7 +105,8 @@ class EpisodeSampler:
                 chosen.append(pick)
         return chosen
 
-    def _pin(self, pinned: Any, rng: np.random.Generator) -> list[ConstraintText]:
+    def pin(self, pinned: Any, rng: np.random.Generator) -> list[ConstraintText]:
+        """Texts for pinned constraints: specs, their JSON, or ConstraintText (1 to 3)."""
         if isinstance(pinned, (str, Mapping)) or not isinstance(pinned, Sequence) or not 1 <= len(pinned) <= 3:
             raise ValueError(f"options['constraints'] must be a list of 1 to 3 specs, got {pinned!r}")
         out = []
