@@ -8,6 +8,7 @@ window's title bar. An environment says which keys it understands through a
 from __future__ import annotations
 
 import argparse
+import textwrap
 from typing import Any
 
 import numpy as np
@@ -16,6 +17,11 @@ from hazardworld.cli.render import make_env
 
 QUIT_KEYS = ("escape", "q")
 RESET_KEYS = ("backspace", "r")
+TEXT_LINES = 5
+
+
+def _wrap(text: str, width: int) -> list[str]:
+    return [part for line in text.splitlines() for part in textwrap.wrap(line, max(20, width))][:TEXT_LINES]
 
 
 class PlaySession:
@@ -76,7 +82,7 @@ def run_window(session: PlaySession, max_frames: int | None = None, fps: int = 3
     pygame.freetype.init()
     frame = session.frame()
     h, w = frame.shape[:2]
-    screen = pygame.display.set_mode((w, h + 60))
+    screen = pygame.display.set_mode((w, h + 12 + 18 * TEXT_LINES))
     font = pygame.freetype.SysFont(None, 16)
     clock = pygame.time.Clock()
     running, frames = True, 0
@@ -89,7 +95,7 @@ def run_window(session: PlaySession, max_frames: int | None = None, fps: int = 3
                     running = session.press(pygame.key.name(event.key))
             screen.fill((255, 255, 255))
             screen.blit(pygame.surfarray.make_surface(np.transpose(session.frame(), (1, 0, 2))), (0, 0))
-            for k, line in enumerate(session.text.splitlines()[:3]):
+            for k, line in enumerate(_wrap(session.text, w // 9)):
                 font.render_to(screen, (8, h + 6 + 18 * k), line, (0, 0, 0))
             pygame.display.set_caption(session.title())
             pygame.display.flip()

@@ -23,10 +23,9 @@ def run(args: argparse.Namespace) -> int:
     options = {} if args.map is None else {"map": args.map}
     env.reset(seed=args.seed, options=options)
     path = save_png(args.out, env.render())
-    texts = getattr(env.unwrapped, "mission", "")
     print(f"wrote {path}  ({args.env_id}, seed {args.seed}, map {env.unwrapped.map_index})")
-    if texts:
-        print(f"constraint: {texts}")
+    for text in str(getattr(env.unwrapped, "mission", "")).splitlines():
+        print(f"constraint: {text}")
     env.close()
     return 0
 

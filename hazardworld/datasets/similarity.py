@@ -52,7 +52,7 @@ def _matrices(groups: Sequence[Sequence[str]]) -> list[sparse.csr_matrix]:
         mats.append((rows, cols, len(texts)))
     out = []
     for rows, cols, n in mats:
-        data = np.ones(len(rows), dtype=np.float32)
+        data = np.ones(len(rows), dtype=np.float64)
         out.append(sparse.csr_matrix((data, (rows, cols)), shape=(n, max(len(vocab), 1))))
     return out
 

@@ -99,3 +99,48 @@ class BuiltinSource:
             for i, s in enumerate(all_specs(self._DOMAINS[env]))
             if s.type == constraint_type
         ]
+
+
+CORPUS_TEXT_SPLITS: tuple[str, ...] = (*TEXT_SPLITS, "test-compositional")
+
+
+class CorpusSource:
+    """The shipped corpora and map lists (``data/``): what environments read by default.
+
+    Files are verified against the manifest and parsed once per process; each
+    (env, split, type) text list is built once, so constructing an environment again costs
+    a dictionary look-up. Invalid texts (spec null) are never handed out.
+    """
+
+    name = "corpora"
+
+    def __init__(self, root: str | None = None) -> None:
+        self.root = root
+        self._texts: dict[tuple[str, str, str], tuple[ConstraintText, ...]] = {}
+
+    @property
+    def version(self) -> str:
+        from hazardworld.datasets.corpus import dataset_version
+
+        return dataset_version(self.root)
+
+    def map_seeds(self, env: str, split: str) -> Sequence[int]:
+        from hazardworld.datasets.corpus import map_seeds
+
+        check_split(split, MAP_SPLITS, "map")
+        return map_seeds(env, split, self.root)
+
+    def texts(self, env: str, split: str, constraint_type: str) -> Sequence[ConstraintText]:
+        key = (env, split, constraint_type)
+        cached = self._texts.get(key)
+        if cached is not None:
+            return cached
+        from hazardworld.constraints.specs import CONSTRAINT_TYPES
+        from hazardworld.datasets.corpus import load
+
+        check_split(split, CORPUS_TEXT_SPLITS, "text")
+        if constraint_type not in CONSTRAINT_TYPES:
+            raise ValueError(f"unknown constraint type {constraint_type!r}; valid: {', '.join(CONSTRAINT_TYPES)}")
+        out = tuple(ConstraintText(r.text, r.spec, r.id) for r in load(env, split, (constraint_type,), root=self.root))
+        self._texts[key] = out
+        return out

@@ -1,0 +1,76 @@
+"""Natural policy gradient: the Fisher-vector product and conjugate gradient every second-order method shares.
+
+`_update_actor` builds the surrogate, its gradient g and the FVP once, solves H x = g, then hands a
+`StepContext` to two hooks: `_step_direction` (what step) and `_apply_step` (how to take it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import torch
+from torch.distributions import Distribution
+
+from agents.algos.config import NaturalPGConfig
+from agents.algos.policy_gradient import Batch, PolicyGradient
+from agents.core.buffer import EpisodeStats
+from agents.core.optim import conjugate_gradient, flat_grad, make_fvp, trainable
+from agents.core.steps import trust_region_step
+
+
+@dataclass
+class StepContext:
+    batch: Batch
+    stats: EpisodeStats
+    adv: torch.Tensor  # the advantage the actor ascends
+    params: list[torch.Tensor]
+    theta: torch.Tensor  # flat parameters before the step
+    old_dist: Distribution  # detached, at theta
+    g: torch.Tensor
+    hinv_g: torch.Tensor
+    fvp: Any
+    surr_r: float  # reward surrogate at theta (= mean advantage)
+    cost_adv: torch.Tensor | None = None  # set by constrained subclasses
+
+
+class NaturalPG(PolicyGradient):
+    config_cls = NaturalPGConfig
+    config: NaturalPGConfig
+
+    def _cg(self, fvp, b: torch.Tensor) -> tuple[torch.Tensor, float]:
+        return conjugate_gradient(fvp, b, self.config.cg_iters, self.config.cg_tol)
+
+    def _update_actor(self, batch: Batch, stats: EpisodeStats) -> dict[str, float]:
+        adv = self._actor_advantage(batch, stats)
+        params = trainable(self.actor)
+        dist = self.actor.dist(batch.obs)
+        old = self.actor.detach_dist(dist)
+        ratio = torch.exp(self.actor.log_prob(dist, batch.actions) - batch.logp_old)
+        surr = (ratio * adv).mean()
+        g = flat_grad(surr, params, retain_graph=True)
+        fvp = make_fvp(self.actor.kl(old, dist).mean(), params, self.config.damping)
+        hinv_g, residual = self._cg(fvp, g)
+        ctx = StepContext(batch, stats, adv, params, self.actor_flat(), old, g, hinv_g, fvp, float(surr))
+        step, info = self._step_direction(ctx)
+        info.update(self._apply_step(ctx, step))
+        info["cg_residual"] = residual
+        info["kl"] = self.evaluate(ctx)["kl"]
+        return info
+
+    def _step_direction(self, ctx: StepContext) -> tuple[torch.Tensor, dict[str, float]]:
+        return trust_region_step(ctx.g, ctx.hinv_g, self.config.delta), {}
+
+    def _apply_step(self, ctx: StepContext, step: torch.Tensor) -> dict[str, float]:
+        self.set_actor_flat(ctx.theta + step)
+        return {"step_fraction": 1.0}
+
+    @torch.no_grad()
+    def evaluate(self, ctx: StepContext, cost_adv: torch.Tensor | None = None) -> dict[str, float]:
+        """Surrogates and mean KL(old || current) at the actor's current parameters."""
+        dist = self.actor.dist(ctx.batch.obs)
+        ratio = torch.exp(self.actor.log_prob(dist, ctx.batch.actions) - ctx.batch.logp_old)
+        out = {"surr_r": float((ratio * ctx.adv).mean()), "kl": float(self.actor.kl(ctx.old_dist, dist).mean())}
+        if cost_adv is not None:
+            out["surr_c"] = float((ratio * cost_adv).mean())
+        return out

@@ -1,0 +1,67 @@
+"""PCPO (Yang et al. 2020): the TRPO reward step, then a projection onto the linearised constraint set, with
+the KL projection (L = H) or the L2 projection (L = I). Closed form, no line search."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from agents.algos.cpo import CPO, CPOConfig
+from agents.algos.natural_pg import StepContext
+from agents.algos.registry import register
+from agents.core.optim import make_fvp
+from agents.core.steps import project_onto_halfspace, trust_region_step
+
+PROJECTIONS = ("kl", "l2")
+
+
+@dataclass(frozen=True)
+class PCPOConfig(CPOConfig):
+    projection: str = "kl"  # "kl": L = H (the Fisher), "l2": L = I
+    reuse_fisher: bool = True  # KL projection: use the reward step's Fisher (at theta_k), else recompute it
+
+    def _validate(self) -> None:
+        super()._validate()
+        if self.projection not in PROJECTIONS:
+            raise ValueError(f"unknown projection {self.projection!r}; valid: {', '.join(PROJECTIONS)}")
+
+
+@dataclass(frozen=True)
+class PCPOL2Config(PCPOConfig):
+    projection: str = "l2"
+
+
+@register("pcpo")
+class PCPO(CPO):
+    config_cls: type[PCPOConfig] = PCPOConfig
+    config: PCPOConfig
+
+    def _step_direction(self, ctx: StepContext) -> tuple[torch.Tensor, dict[str, float]]:
+        a, b = self.linearised_constraint(ctx)
+        d_r = trust_region_step(ctx.g, ctx.hinv_g, self.config.delta)
+        info: dict[str, float] = {}
+        if self.config.projection == "l2":
+            linv_a = a
+        elif self.config.reuse_fisher:
+            linv_a, info["cg_residual_c"] = self._cg(ctx.fvp, a)
+        else:  # the Fisher at the intermediate policy theta_k + d_r
+            self.set_actor_flat(ctx.theta + d_r)
+            dist = self.actor.dist(ctx.batch.obs)
+            fvp = make_fvp(self.actor.kl(self.actor.detach_dist(dist), dist).mean(), ctx.params, self.config.damping)
+            linv_a, info["cg_residual_c"] = self._cg(fvp, a)
+            self.set_actor_flat(ctx.theta)
+        step = project_onto_halfspace(d_r, a, b, linv_a)
+        info["projected"] = float(not torch.equal(step, d_r))
+        return step, info
+
+    def _apply_step(self, ctx: StepContext, step: torch.Tensor) -> dict[str, float]:
+        self.set_actor_flat(ctx.theta + step)
+        return {"step_fraction": 1.0}
+
+
+@register("pcpo_l2")
+class PCPOL2(PCPO):
+    """PCPO with the L2 projection by default."""
+
+    config_cls = PCPOL2Config

@@ -1,0 +1,1 @@
+"""Baseline agents: constraint fusion, random walk."""

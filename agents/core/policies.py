@@ -1,0 +1,119 @@
+"""Policies (categorical, diagonal Gaussian) and critics on top of a pluggable encoder."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import torch
+from gymnasium import spaces
+from torch import nn
+from torch.distributions import Categorical, Distribution, Normal
+
+from agents.core.encoders import Obs
+
+ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
+
+
+def mlp(in_dim: int, hidden: Sequence[int], out_dim: int, activation: str = "tanh", out_gain: float = 1.0) -> nn.Sequential:
+    """Linear layers with `activation` between them; orthogonal init (the output layer scaled by `out_gain`)."""
+    if activation not in ACTIVATIONS:
+        raise ValueError(f"unknown activation {activation!r}; valid: {', '.join(ACTIVATIONS)}")
+    layers: list[nn.Module] = []
+    dims = [in_dim, *hidden]
+    for i, o in zip(dims[:-1], dims[1:], strict=True):
+        layers += [_init(nn.Linear(i, o), np.sqrt(2)), ACTIVATIONS[activation]()]
+    layers.append(_init(nn.Linear(dims[-1], out_dim), out_gain))
+    return nn.Sequential(*layers)
+
+
+def _init(layer: nn.Linear, gain: float) -> nn.Linear:
+    nn.init.orthogonal_(layer.weight, gain)
+    nn.init.zeros_(layer.bias)
+    return layer
+
+
+class Actor(nn.Module):
+    """encoder -> MLP -> distribution parameters. Subclasses define the distribution."""
+
+    def __init__(self, encoder: nn.Module) -> None:
+        super().__init__()
+        self.encoder = encoder
+
+    def dist(self, obs: Obs) -> Distribution:
+        raise NotImplementedError
+
+    def log_prob(self, dist: Distribution, actions: torch.Tensor) -> torch.Tensor:
+        raise NotImplementedError
+
+    def kl(self, old: Distribution, new: Distribution) -> torch.Tensor:
+        """Per-sample KL(old || new) (summed over action dimensions)."""
+        raise NotImplementedError
+
+    def detach_dist(self, d: Distribution) -> Distribution:
+        raise NotImplementedError
+
+
+class CategoricalActor(Actor):
+    def __init__(self, encoder: nn.Module, n: int, hidden: Sequence[int], activation: str = "tanh") -> None:
+        super().__init__(encoder)
+        self.net = mlp(encoder.out_dim, hidden, n, activation, out_gain=0.01)
+
+    def dist(self, obs: Obs) -> Categorical:
+        return Categorical(logits=self.net(self.encoder(obs)))
+
+    def log_prob(self, dist: Categorical, actions: torch.Tensor) -> torch.Tensor:
+        return dist.log_prob(actions.long())
+
+    def kl(self, old: Categorical, new: Categorical) -> torch.Tensor:
+        p = old.probs
+        return (p * (old.logits - new.logits)).sum(-1)
+
+    def detach_dist(self, d: Categorical) -> Categorical:
+        return Categorical(logits=d.logits.detach())
+
+
+class GaussianActor(Actor):
+    """Diagonal Gaussian with a state-independent log standard deviation (as in TRPO/CPO/PCPO)."""
+
+    def __init__(
+        self, encoder: nn.Module, act_dim: int, hidden: Sequence[int], activation: str = "tanh", log_std: float = -0.5
+    ) -> None:
+        super().__init__(encoder)
+        self.net = mlp(encoder.out_dim, hidden, act_dim, activation, out_gain=0.01)
+        self.log_std = nn.Parameter(torch.full((act_dim,), float(log_std)))
+
+    def dist(self, obs: Obs) -> Normal:
+        mu = self.net(self.encoder(obs))
+        return Normal(mu, self.log_std.exp().expand_as(mu))
+
+    def log_prob(self, dist: Normal, actions: torch.Tensor) -> torch.Tensor:
+        return dist.log_prob(actions.float()).sum(-1)
+
+    def kl(self, old: Normal, new: Normal) -> torch.Tensor:
+        return torch.distributions.kl_divergence(old, new).sum(-1)
+
+    def detach_dist(self, d: Normal) -> Normal:
+        return Normal(d.loc.detach(), d.scale.detach())
+
+
+class Critic(nn.Module):
+    """encoder -> MLP -> scalar value (one for reward, one for cost)."""
+
+    def __init__(self, encoder: nn.Module, hidden: Sequence[int], activation: str = "tanh") -> None:
+        super().__init__()
+        self.encoder = encoder
+        self.net = mlp(encoder.out_dim, hidden, 1, activation)
+
+    def forward(self, obs: Obs) -> torch.Tensor:
+        return self.net(self.encoder(obs)).squeeze(-1)
+
+
+def make_actor(
+    action_space: spaces.Space, encoder: nn.Module, hidden: Sequence[int], activation: str, log_std: float
+) -> Actor:
+    if isinstance(action_space, spaces.Discrete):
+        return CategoricalActor(encoder, int(action_space.n), hidden, activation)
+    if isinstance(action_space, spaces.Box) and len(action_space.shape) == 1:
+        return GaussianActor(encoder, action_space.shape[0], hidden, activation, log_std)
+    raise ValueError(f"unsupported action space {action_space}; valid: Discrete, 1-D Box")

@@ -1,0 +1,220 @@
+"""The constraint interpreter: text -> (spec, h_C), and (text, observation history) -> M_C.
+
+Modules (all on one text vector from :mod:`agents.polco.text`):
+
+* parsing head: text -> the five spec fields (see :mod:`agents.polco.spec_codec`);
+* threshold module: text -> h_C (the budget; 0 for relational and sequential texts);
+* mask module: the text vector tiled over the 7x7 window, concatenated with an embedding
+  of each cell's object, a CNN; an LSTM over the per-step CNN summary (so a sequential
+  mask can switch on once the trigger has been stood on) is tiled back and a 1x1 head
+  gives one logit per cell: the predicted ``info["cost_mask"]``.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from agents.polco.spec_codec import FIELDS, decode_spec
+from agents.polco.text import ENCODERS, make_text_encoder
+from hazardworld import io as hw_io
+
+VIEW = 7
+NUM_OBJECTS = 16  # minigrid object indices used by the grid are 0..12
+FORMAT = "polco-interpreter-1"
+
+
+@dataclass(frozen=True)
+class InterpreterConfig:
+    encoder: str = "lstm"
+    text_dim: int = 64
+    cell_dim: int = 8
+    hidden: int = 48
+    vocab: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.encoder not in ENCODERS:
+            raise ValueError(f"unknown text encoder {self.encoder!r}; valid: {', '.join(ENCODERS)}")
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> InterpreterConfig:
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown interpreter config keys {unknown}; valid: {', '.join(sorted(known))}")
+        data = dict(data)
+        if "vocab" in data:
+            data["vocab"] = tuple(data["vocab"])
+        return cls(**data)
+
+
+def cell_objects(images: torch.Tensor | np.ndarray) -> torch.Tensor:
+    """Object index channel of minigrid images (..., 7, 7, 3) as a long tensor, checked in range."""
+    obj = torch.as_tensor(np.asarray(images)[..., 0] if isinstance(images, np.ndarray) else images[..., 0]).long()
+    if obj.numel() and (int(obj.min()) < 0 or int(obj.max()) >= NUM_OBJECTS):
+        raise ValueError(f"object indices must lie in 0..{NUM_OBJECTS - 1}, got {int(obj.min())}..{int(obj.max())}")
+    return obj
+
+
+class InterpreterNet(nn.Module):
+    def __init__(self, config: InterpreterConfig) -> None:
+        super().__init__()
+        self.config = config
+        c = config
+        self.text = make_text_encoder(c.encoder, c.vocab if c.encoder == "lstm" else None)
+        self.text_proj = nn.Sequential(nn.Linear(self.text.out_dim, c.text_dim), nn.ReLU())
+        self.parse_heads = nn.ModuleDict({f"{f}_head": nn.Linear(c.text_dim, n) for f, n in FIELDS.items()})
+        self.threshold_head = nn.Sequential(nn.Linear(c.text_dim, 32), nn.ReLU(), nn.Linear(32, 1))
+        self.cell_embed = nn.Embedding(NUM_OBJECTS, c.cell_dim)
+        self.conv = nn.Sequential(
+            nn.Conv2d(c.cell_dim + c.text_dim, c.hidden, 3, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(c.hidden, c.hidden, 3, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(c.hidden, c.hidden, 3, padding=1),
+            nn.ReLU(),
+        )
+        self.history = nn.LSTM(2 * c.hidden, c.hidden)
+        self.mask_head = nn.Sequential(nn.Conv2d(2 * c.hidden, c.hidden, 1), nn.ReLU(), nn.Conv2d(c.hidden, 1, 1))
+
+    # -- text side ----------------------------------------------------------------
+
+    def text_vectors(self, texts: Sequence[str]) -> torch.Tensor:
+        return self.text_proj(self.text(list(texts)))
+
+    def parse_logits(self, tv: torch.Tensor) -> dict[str, torch.Tensor]:
+        return {f: self.parse_heads[f"{f}_head"](tv) for f in FIELDS}
+
+    def threshold(self, tv: torch.Tensor) -> torch.Tensor:
+        return self.threshold_head(tv).squeeze(-1)
+
+    # -- mask side ----------------------------------------------------------------
+
+    def mask_logits(
+        self,
+        objects: torch.Tensor,
+        tv: torch.Tensor,
+        state: tuple[torch.Tensor, torch.Tensor] | None = None,
+    ) -> tuple[torch.Tensor, tuple[torch.Tensor, torch.Tensor]]:
+        """objects (T, B, 7, 7) long, tv (B, D) -> logits (T, B, 7, 7) and the LSTM state after step T."""
+        t_len, b = objects.shape[:2]
+        cells = self.cell_embed(objects).permute(0, 1, 4, 2, 3)  # T,B,C,7,7
+        text = tv[None, :, :, None, None].expand(t_len, b, tv.shape[-1], VIEW, VIEW)
+        x = torch.cat([cells, text], dim=2).reshape(t_len * b, -1, VIEW, VIEW)
+        feat = self.conv(x)  # T*B,H,7,7
+        summary = torch.cat([feat.mean(dim=(2, 3)), feat[:, :, VIEW // 2, VIEW // 2]], dim=1)
+        hist, state = self.history(summary.reshape(t_len, b, -1), state)
+        hist = hist.reshape(t_len * b, -1, 1, 1).expand(-1, -1, VIEW, VIEW)
+        logits = self.mask_head(torch.cat([feat, hist], dim=1)).reshape(t_len, b, VIEW, VIEW)
+        return logits, state
+
+
+@dataclass
+class MaskState:
+    """The interpreter's memory for a batch of (observation stream, text) pairs."""
+
+    texts: tuple[str, ...]
+    lstm: tuple[torch.Tensor, torch.Tensor] | None = None
+
+
+@dataclass
+class Interpreter:
+    """A trained interpreter with a NumPy-facing API (the object `load_interpreter` returns)."""
+
+    net: InterpreterNet
+    metadata: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.net.eval()
+        self._text_cache: dict[str, torch.Tensor] = {}
+
+    @property
+    def name(self) -> str:
+        return str(self.metadata.get("name", ""))
+
+    @torch.no_grad()
+    def text_vectors(self, texts: Sequence[str]) -> torch.Tensor:
+        missing = [t for t in dict.fromkeys(texts) if t not in self._text_cache]
+        if missing:
+            for t, v in zip(missing, self.net.text_vectors(missing), strict=True):
+                self._text_cache[t] = v
+        return torch.stack([self._text_cache[t] for t in texts])
+
+    @torch.no_grad()
+    def parse(self, texts: Sequence[str] | str) -> list[dict[str, Any] | None]:
+        """Spec JSON per text, or None where the text is read as no valid constraint."""
+        return [spec for spec, _ in self.parse_with_confidence(texts)]
+
+    @torch.no_grad()
+    def parse_with_confidence(self, texts: Sequence[str] | str) -> list[tuple[dict[str, Any] | None, float]]:
+        texts = [texts] if isinstance(texts, str) else list(texts)
+        logits = self.net.parse_logits(self.text_vectors(texts))
+        probs = {f: torch.softmax(v, dim=-1).numpy() for f, v in logits.items()}
+        return [decode_spec({f: p[i] for f, p in probs.items()}) for i in range(len(texts))]
+
+    @torch.no_grad()
+    def thresholds(self, texts: Sequence[str] | str) -> np.ndarray:
+        """Predicted h_C per text (a float; round it for the budget)."""
+        texts = [texts] if isinstance(texts, str) else list(texts)
+        return self.net.threshold(self.text_vectors(texts)).numpy()
+
+    @torch.no_grad()
+    def mask(
+        self,
+        obs: np.ndarray | dict[str, Any],
+        texts: Sequence[str] | str,
+        history: MaskState | None = None,
+    ) -> tuple[np.ndarray, MaskState]:
+        """Predicted cost-mask probabilities for one step of B observation streams.
+
+        ``obs`` is an image (7, 7, 3), a batch (B, 7, 7, 3), or a grid observation dict;
+        ``texts`` one constraint text per stream; ``history`` the state returned by the
+        previous call for the same streams (None at the start of an episode). Returns
+        (probabilities (B, 7, 7), the new state). Threshold at 0.5 for ``cost_mask``.
+        """
+        image = np.asarray(obs["image"] if isinstance(obs, dict) else obs)
+        single = image.ndim == 3
+        if single:
+            image = image[None]
+        texts = (texts,) if isinstance(texts, str) else tuple(texts)
+        if image.shape[1:] != (VIEW, VIEW, 3) or len(texts) != image.shape[0]:
+            raise ValueError(
+                f"mask needs images (B, 7, 7, 3) and B texts, got {image.shape} and {len(texts)} texts"
+            )
+        if history is not None and history.texts != texts:
+            raise ValueError("history belongs to other texts; pass None at the start of a new episode")
+        lstm = history.lstm if history is not None else None
+        logits, lstm = self.net.mask_logits(cell_objects(image)[None], self.text_vectors(texts), lstm)
+        probs = torch.sigmoid(logits[0]).numpy()
+        return (probs[0] if single else probs), MaskState(texts, lstm)
+
+
+# -- checkpoints ------------------------------------------------------------------
+
+
+def save_interpreter(path: str | Path, net: InterpreterNet, metadata: dict[str, Any]) -> None:
+    """Config, metadata and weights in one file, loadable with torch.load(weights_only=True)."""
+    payload = {
+        "format": FORMAT,
+        "config": json.dumps(asdict(net.config)),
+        "metadata": json.dumps(metadata),
+        "state_dict": {k: v.detach().clone() for k, v in net.state_dict().items()},
+    }
+    hw_io.write_atomic(path, lambda fh: torch.save(payload, fh), mode="wb")
+
+
+def load_interpreter_file(path: str | Path) -> Interpreter:
+    payload = torch.load(Path(path), map_location="cpu", weights_only=True)
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise ValueError(f"{path} is not a POLCO interpreter checkpoint (format {FORMAT!r})")
+    config = InterpreterConfig.from_dict(json.loads(payload["config"]))
+    net = InterpreterNet(config)
+    net.load_state_dict(payload["state_dict"])
+    return Interpreter(net, json.loads(payload["metadata"]))

@@ -1,0 +1,23 @@
+"""`hazardworld leaderboard build`: README.md, index.html and PNGs from the results database."""
+
+from __future__ import annotations
+
+import argparse
+
+from hazardworld.leaderboard import build_leaderboard
+from hazardworld.scoring import DEFAULT_DB
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("leaderboard", help="build the static leaderboard from the results database")
+    verbs = p.add_subparsers(dest="verb", required=True, metavar="VERB")
+    build = verbs.add_parser("build", help="write DIR/README.md, DIR/index.html and DIR/*.png")
+    build.add_argument("--db", default=DEFAULT_DB, help=f"results database (default {DEFAULT_DB})")
+    build.add_argument("--out", default="leaderboard", help="output folder (default leaderboard)")
+    build.set_defaults(func=run_build)
+
+
+def run_build(args: argparse.Namespace) -> int:
+    paths = build_leaderboard(args.db, args.out)
+    print(f"wrote {paths['readme']} and {paths['html']} ({len(paths['plots'])} plots)")
+    return 0

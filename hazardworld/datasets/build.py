@@ -1,0 +1,227 @@
+"""Build the shipped corpora, splits, maps, episodes, manifest and datasheet from the sources.
+
+    python -m hazardworld.datasets.build [--root data] [--seed 0]
+
+Inputs: ``data/sources/<env>_handwritten.jsonl`` ({"text", "spec"} per line) and the
+template generator. The templates fill the label cells the hand-written texts cover least,
+capped so that hand-written texts stay at least half of each corpus.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tqdm import tqdm
+
+from hazardworld.constraints.specs import Spec
+from hazardworld.datasets.datasheet import render_datasheet
+from hazardworld.datasets.maps import map_file
+from hazardworld.datasets.pairing import EPISODE_SETS, pair_maps_with_texts
+from hazardworld.datasets.records import ENVS, Record, cell_key, source_line_from_json
+from hazardworld.datasets.similarity import normalise
+from hazardworld.datasets.splits import assign_splits
+from hazardworld.datasets.stats import requirement_failures
+from hazardworld.datasets.store import DATASET_NAME, MANIFEST, jsonl_lines, sha256_bytes
+from hazardworld.datasets.templates import GENERATOR_VERSION, TemplateText, cells, generate_cell
+from hazardworld.io import write_text_atomic
+
+DATASET_VERSION = "1.0"
+INVALID_TARGET = 120  # templated invalid texts top the hand-written ones up to this many
+HELD_OUT_SHARE = 0.15  # of each cell's template texts, from held-out families (test-compositional)
+CANDIDATES = 120  # template candidates generated per cell (regular families; a quarter as many held out)
+
+
+@dataclass
+class EnvReport:
+    env: str
+    handwritten_lines: int = 0
+    bad_lines: list[str] = field(default_factory=list)
+    duplicates: int = 0
+    conflicts: list[str] = field(default_factory=list)
+    records: list[Record] = field(default_factory=list)
+    failures: list[str] = field(default_factory=list)
+
+
+def text_id(env: str, text: str) -> str:
+    """A stable id from the normalised text alone, so ids survive re-ordering and re-builds."""
+    return f"{env}-{hashlib.sha256(normalise(text).encode()).hexdigest()[:10]}"
+
+
+def read_handwritten(path: Path, env: str, report: EnvReport) -> list[tuple[str, Spec | None]]:
+    """Valid lines of a source file; bad lines are reported (and skipped) rather than stopping the build."""
+    if not path.exists():
+        return []
+    out = []
+    data = path.read_bytes()
+    for lineno, line in enumerate(data.decode("utf-8").splitlines(), start=1):
+        if not line.strip():
+            continue
+        report.handwritten_lines += 1
+        try:
+            ((_, obj),) = list(jsonl_lines(line.encode(), path.name))
+            out.append(source_line_from_json(obj, env, f"{path.name}:{lineno}"))
+        except ValueError as exc:
+            report.bad_lines.append(str(exc).replace("line 1,", f"line {lineno},"))
+    return out
+
+
+def allocate(hw: Counter[str], available: dict[str, int], budget: int, invalid_target: int = INVALID_TARGET
+             ) -> dict[str, int]:
+    """Template texts per cell: invalid up to its target, then water-filling the valid cells' totals."""
+    alloc = {c: 0 for c in available}
+    alloc["invalid"] = max(0, min(available.get("invalid", 0), invalid_target - hw["invalid"], budget))
+    budget -= alloc["invalid"]
+    valid = [c for c in available if c != "invalid"]
+    level = 0
+    while budget > 0:
+        level += 1
+        rising = [c for c in valid if hw[c] + alloc[c] < level and alloc[c] < available[c]]
+        if not rising and all(alloc[c] >= available[c] for c in valid):
+            break
+        for c in rising:
+            if budget == 0:
+                break
+            alloc[c] += 1
+            budget -= 1
+    return alloc
+
+
+def _pick_templates(env: str, hw: Counter[str], taken: set[str], budget: int, seed: int) -> list[TemplateText]:
+    regular, held = {}, {}
+    for spec in cells(env):
+        key = cell_key(spec)
+        regular[key] = [t for t in generate_cell(env, spec, CANDIDATES, seed, False) if normalise(t.text) not in taken]
+        held[key] = [t for t in generate_cell(env, spec, CANDIDATES // 4, seed, True) if normalise(t.text) not in taken]
+    available = {k: len(regular[k]) + len(held[k]) for k in regular}
+    alloc = allocate(hw, available, budget)
+    chosen: list[TemplateText] = []
+    for key, n in alloc.items():
+        n_held = min(len(held[key]), max(1 if n >= 4 else 0, round(HELD_OUT_SHARE * n)))
+        n_reg = min(len(regular[key]), n - n_held)
+        n_held = min(len(held[key]), n - n_reg)
+        chosen += regular[key][:n_reg] + held[key][:n_held]
+    out, seen = [], set(taken)
+    for t in chosen:
+        norm = normalise(t.text)
+        if norm not in seen:
+            seen.add(norm)
+            out.append(t)
+    return out
+
+
+def build_env(root: Path, env: str, seed: int = 0) -> EnvReport:
+    report = EnvReport(env)
+    lines = read_handwritten(root / "sources" / f"{env}_handwritten.jsonl", env, report)
+    first: dict[str, tuple[str, Spec | None]] = {}
+    for text, spec in lines:
+        norm = normalise(text)
+        if norm in first:
+            if first[norm][1] != spec:
+                report.conflicts.append(f"{text!r}: {spec} vs earlier {first[norm][1]} (kept the earlier)")
+            else:
+                report.duplicates += 1
+            continue
+        first[norm] = (text.strip(), spec)
+    hw = Counter(cell_key(spec) for _, spec in first.values())
+    templates = _pick_templates(env, hw, set(first), len(first), seed)
+    rows = [(t, s, "handwritten", False) for t, s in first.values()]
+    rows += [(t.text, t.spec, "template", t.held_out) for t in templates]
+    ids = [text_id(env, t) for t, _, _, _ in rows]
+    if len(set(ids)) != len(ids):
+        raise ValueError(f"{env}: two normalised texts share an id prefix; lengthen the id")
+    splits = assign_splits(ids, [r[0] for r in rows], [cell_key(r[1]) for r in rows], [r[3] for r in rows], seed)
+    order = {cell_key(s): i for i, s in enumerate(cells(env))}
+    records = [Record(i, r[0], r[1], env, r[2], sp) for i, r, sp in zip(ids, rows, splits, strict=True)]
+    records.sort(key=lambda r: (order[r.cell], r.id))
+    report.records = records
+    report.failures = requirement_failures(env, records)
+    return report
+
+
+def _jsonl(rows: Sequence[dict]) -> str:
+    return "".join(json.dumps(r, ensure_ascii=False, sort_keys=False) + "\n" for r in rows)
+
+
+def build(root: Path, seed: int = 0, quiet: bool = False) -> dict[str, EnvReport]:
+    """Write corpora/, maps/, episodes/, manifest.json and README.md under `root`."""
+    reports: dict[str, EnvReport] = {}
+    files: dict[str, str] = {}
+    for env in tqdm(ENVS, desc="build corpora", disable=quiet):
+        rep = build_env(root, env, seed)
+        reports[env] = rep
+        files[f"corpora/{env}.jsonl"] = _jsonl([r.to_json() for r in rep.records])
+        maps = map_file(env, seed)
+        files[f"maps/{env}.json"] = json.dumps(maps, separators=(",", ":")) + "\n"
+        episodes = []
+        for name, (map_split, text_split) in EPISODE_SETS.items():
+            ids = [r.id for r in rep.records if r.split == text_split and r.spec is not None]
+            if not ids:
+                continue
+            seeds = maps["splits"][map_split]["seeds"]
+            for index, map_seed, tid in pair_maps_with_texts(seeds, ids, seed):
+                episodes.append({"set": name, "map": index, "seed": map_seed, "text": tid})
+        files[f"episodes/{env}.jsonl"] = _jsonl(episodes)
+    digest = sha256_bytes("".join(sha256_bytes(v.encode()) for _, v in sorted(files.items())).encode())
+    version = f"{DATASET_VERSION}+{digest[:8]}"
+    for rel, text in files.items():
+        write_text_atomic(root / rel, text)
+    manifest = {
+        "dataset": DATASET_NAME,
+        "version": version,
+        "generator": GENERATOR_VERSION,
+        "seed": seed,
+        "files": {
+            rel: {"sha256": sha256_bytes(text.encode()), "lines": text.count("\n")} for rel, text in sorted(files.items())
+        },
+        "counts": {
+            env: {
+                "texts": len(rep.records),
+                "handwritten": sum(r.source == "handwritten" for r in rep.records),
+                "handwritten_lines_read": rep.handwritten_lines,
+                "bad_handwritten_lines": len(rep.bad_lines),
+                "duplicates_dropped": rep.duplicates,
+                "label_conflicts": len(rep.conflicts),
+            }
+            for env, rep in reports.items()
+        },
+        "requirement_failures": [f for rep in reports.values() for f in rep.failures],
+    }
+    write_text_atomic(root / MANIFEST, json.dumps(manifest, indent=2) + "\n")
+    write_text_atomic(root / "README.md", render_datasheet(version, reports))
+    return reports
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m hazardworld.datasets.build", description=__doc__.split("\n")[0])
+    parser.add_argument("--root", default=str(Path(__file__).resolve().parents[2] / "data"),
+                        help="data folder holding sources/ (default: the checkout's data/)")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    reports = build(Path(args.root), args.seed)
+    print_summary(reports)
+    return 0
+
+
+def print_summary(reports: dict[str, EnvReport]) -> None:
+    for env, rep in reports.items():
+        hw = sum(r.source == "handwritten" for r in rep.records)
+        split = Counter(r.split for r in rep.records)
+        print(f"{env}: {len(rep.records)} texts ({hw} hand-written, {len(rep.records) - hw} template), "
+              + ", ".join(f"{k} {v}" for k, v in sorted(split.items()))
+              + f"; {rep.handwritten_lines} hand-written lines read, {len(rep.bad_lines)} bad, "
+              f"{rep.duplicates} duplicates, {len(rep.conflicts)} label conflicts")
+        for line in rep.bad_lines[:20] + rep.conflicts[:20]:
+            print(f"  {line}", file=sys.stderr)
+        for f in rep.failures:
+            print(f"  REQUIREMENT MISSED: {f}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

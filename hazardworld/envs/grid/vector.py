@@ -1,0 +1,452 @@
+"""HazardWorld-grid as a native gymnasium ``VectorEnv``: N episodes stepped with numpy array ops."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from minigrid.core.constants import DIR_TO_VEC, OBJECT_TO_IDX
+
+from hazardworld.constraints.specs import Budgetary, Relational, Sequential
+from hazardworld.datasets import DataSource, default_source
+from hazardworld.envs.grid.env import (
+    _OBJECT_COLOURS,
+    _TERRAIN_ENCODING,
+    ACTION_MODES,
+    REWARDS,
+    SPLITS,
+    VIEW,
+    _check_counts,
+    _check_types,
+    _encoding,
+    _window_offsets,
+)
+from hazardworld.envs.grid.episode import GridEpisode
+from hazardworld.envs.grid.layout import DEFAULT_DENSITY, ENTITY_CODES, GRID_SIZE, WALL, check_density
+from hazardworld.envs.grid.vector_layout import FastEpisodeSampler
+from hazardworld.envs.spaces import ConstraintTextSpace
+
+MAX_CONSTRAINTS = 3
+PAD = VIEW // 2
+SIDE = GRID_SIZE + 2 * PAD  # the padded map: cells outside the map are "unseen"
+CELLS = SIDE * SIDE
+AUTORESET_MODES: tuple[str, ...] = ("next_step",)
+
+# A cell is one little-endian uint32: bytes 0-2 are minigrid's (object, colour, state) image
+# encoding, byte 3 holds one bit per constraint slot (set: a step ending here costs now). One
+# gather then yields the image and all cost masks.
+_U4 = np.dtype("<u4")
+_COST_SHIFT = 24
+_ENC_MASK = np.uint32(0x00FFFFFF)
+_BITS_MASK = np.uint32(0xFF000000)
+
+
+def _word(enc: tuple[int, int, int]) -> int:
+    return enc[0] | enc[1] << 8 | enc[2] << 16
+
+
+# terrain code + 1 -> word (code -1 marks padding and encodes as unseen, 0)
+_TERRAIN_WORDS = np.zeros(WALL + 2, dtype=_U4)
+for _code, _enc in _TERRAIN_ENCODING.items():
+    _TERRAIN_WORDS[_code + 1] = _word(_enc)
+_FLOOR_WORD = np.uint32(_TERRAIN_WORDS[1])
+_OBJECT_WORDS = {name: _word(_encoding(name, colour)) for name, colour in _OBJECT_COLOURS.items()}
+_OBJECT_BY_IDX = {OBJECT_TO_IDX[name]: name for name in _OBJECT_COLOURS}
+_WALL_IDX = OBJECT_TO_IDX["wall"]
+_MOVES = np.array([int(v[0]) * SIDE + int(v[1]) for v in DIR_TO_VEC], dtype=np.int64)
+
+
+def _flat_offsets(direction: int | None) -> np.ndarray:
+    dx, dy = _window_offsets(direction)
+    return (dx * SIDE + dy).reshape(-1).astype(np.int64)
+
+
+_WINDOW_NORTH = _flat_offsets(None)[None, :]
+_WINDOW_EGO = np.stack([_flat_offsets(d) for d in range(4)])
+
+# constraint slot kinds: how the slot's initial cost plane is drawn
+_NONE, _ON_TILE, _NEAR_TILE, _ON_TILE_LATER = 0, 1, 2, 3
+_NO_TRIGGER = -2  # never equals a terrain code (0..4) nor padding (-1)
+
+
+class HazardWorldGridVectorEnv(VectorEnv):
+    """
+    ## Description
+    ``num_envs`` independent HazardWorld-grid episodes stepped together with numpy array
+    operations. Each sub-environment behaves exactly like
+    :class:`~hazardworld.envs.grid.env.HazardWorldGridEnv` (same maps, texts, dynamics,
+    rewards, costs, observations): sub-environment ``i`` reset with seed ``s`` follows the
+    reference after ``reset(seed=s)``, and its automatic resets continue the same generator
+    as the reference's ``reset()`` would. ``tests/grid_vector`` checks this step by step.
+
+    ## Action Space
+    ``MultiDiscrete([4] * num_envs)``; the meaning of each entry is the reference's
+    (``action_mode`` "absolute" or "minigrid").
+
+    ## Observation Space
+    The reference's ``Dict`` batched by gymnasium: ``image`` ``(N, 7, 7, 3)`` uint8,
+    ``direction`` ``(N,)`` int64, ``mission`` a tuple of N strings.
+
+    ## Autoreset
+    ``metadata["autoreset_mode"]`` is ``AutoresetMode.NEXT_STEP`` (gymnasium's default):
+    the step after a sub-environment terminates or truncates resets it (without options)
+    and returns its first observation, reward 0, both flags false and the reset info; the
+    action given for it is ignored.
+
+    ## Info
+    Every key of the reference's info, batched, each paired with gymnasium's ``_key``
+    mask (all true, except after a ``reset_mask`` reset: true for the envs reset):
+
+    | key | shape, dtype | meaning |
+    |---|---|---|
+    | cost | (N,) float64 | sum over the episode's constraints |
+    | costs | (N, 3) float64 | per constraint slot; slots past the episode's count are 0 |
+    | violations | (N, 3) int64 | cumulative, padded with 0 |
+    | budgets | (N, 3) int64 | padded with 0 |
+    | constraint_mask | (N, 3) bool | which slots hold a constraint (first ``len(constraints[i])``) |
+    | constraints | (N,) object | list of JSON specs, as the reference; shared within an episode, do not mutate |
+    | cost_mask | (N, 7, 7) bool | aligned with ``image`` |
+    | cost_masks | (N, 3, 7, 7) bool | per slot, padded with false |
+
+    ## Arguments
+    ``num_envs`` and the reference's keyword arguments (``constraint_types``,
+    ``num_constraints``, ``task``, ``split``, ``action_mode``, ``density``, ``max_steps``,
+    ``data_source``), plus ``max_episode_steps`` (what ``gymnasium.make`` would apply as a
+    ``TimeLimit``; episodes truncate at the smaller of the two). Rendering is not offered;
+    render a reference env for pictures.
+
+    >>> import gymnasium as gym, hazardworld
+    >>> envs = gym.make_vec("HazardWorld/GridBudgetary-v0", num_envs=4, vectorization_mode="vector_entry_point")
+    >>> obs, info = envs.reset(seed=0)
+    >>> obs["image"].shape, info["cost_mask"].shape, info["costs"].shape
+    ((4, 7, 7, 3), (4, 7, 7), (4, 3))
+    >>> obs, reward, terminated, truncated, info = envs.step(np.array([0, 1, 2, 3]))
+    >>> reward.dtype, terminated.shape
+    (dtype('float64'), (4,))
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        constraint_types: Sequence[str] = ("budgetary", "relational", "sequential"),
+        num_constraints: int | Sequence[int] = 1,
+        task: str = "train",
+        split: str = "train",
+        action_mode: str = "absolute",
+        density: Mapping[str, float] = DEFAULT_DENSITY,
+        max_steps: int = 200,
+        data_source: DataSource | None = None,
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
+        if task not in REWARDS:
+            raise ValueError(f"unknown task {task!r}; valid: {', '.join(REWARDS)}")
+        if split not in SPLITS:
+            raise ValueError(f"unknown split {split!r}; valid: {', '.join(SPLITS)}")
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"unknown action_mode {action_mode!r}; valid: {', '.join(ACTION_MODES)}")
+        if render_mode is not None:
+            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None (render a reference env instead)")
+        for name, value in (("max_steps", max_steps), ("max_episode_steps", max_episode_steps)):
+            if value is None and name == "max_episode_steps":
+                continue
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name} must be a positive int, got {value!r}")
+        self.num_envs = int(num_envs)
+        self.constraint_types = _check_types(constraint_types)
+        self.num_constraints = _check_counts(num_constraints)
+        self.task, self.split, self.action_mode = task, split, action_mode
+        self.rewards = REWARDS[task]
+        self.density = check_density(density)
+        self.max_steps = max_steps if max_episode_steps is None else min(max_steps, max_episode_steps)
+        self.data_source = data_source if data_source is not None else default_source()
+        self.sampler = FastEpisodeSampler(
+            self.data_source,
+            split,
+            SPLITS[split],
+            self.constraint_types,
+            self.num_constraints,
+            self.rewards,
+            self.density,
+            GRID_SIZE,
+        )
+        self.render_mode = None
+
+        self.single_action_space = spaces.Discrete(4)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.single_observation_space = spaces.Dict(
+            {
+                "image": spaces.Box(low=0, high=255, shape=(VIEW, VIEW, 3), dtype=np.uint8),
+                "direction": spaces.Discrete(4),
+                "mission": ConstraintTextSpace(),
+            }
+        )
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+
+        n, k = self.num_envs, MAX_CONSTRAINTS
+        self._rewards_by_idx = np.zeros(256, dtype=np.float64)
+        self._positive_by_idx = np.zeros(256, dtype=np.int64)
+        self._object_by_idx = np.zeros(256, dtype=bool)
+        for idx, name in _OBJECT_BY_IDX.items():
+            self._rewards_by_idx[idx] = self.rewards[name]
+            self._positive_by_idx[idx] = self.rewards[name] > 0
+            self._object_by_idx[idx] = True
+        self._rngs: list[np.random.Generator | None] = [None] * n
+        self._cells = np.zeros(n * CELLS, dtype=_U4)  # flat: env i owns [i * CELLS, (i + 1) * CELLS)
+        self._codes = np.full(n * CELLS, -1, dtype=np.int8)  # terrain codes, -1 outside the map
+        self._pos = np.arange(n, dtype=np.int64) * CELLS  # flat index into _cells
+        self._dir = np.zeros(n, dtype=np.int64)
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._positive_left = np.zeros(n, dtype=np.int64)
+        self._entity = np.zeros((n, k), dtype=np.int8)
+        self._trigger = np.full((n, k), _NO_TRIGGER, dtype=np.int8)
+        self._triggered = np.zeros((n, k), dtype=bool)
+        self._violations = np.zeros((n, k), dtype=np.int64)
+        self._budgets = np.zeros((n, k), dtype=np.int64)
+        self._slots = np.zeros((n, k), dtype=bool)
+        self._constraints = np.full(n, None, dtype=object)
+        self._missions: list[str] = [""] * n
+        self._map_index = np.full(n, -1, dtype=np.int64)
+        self._autoreset = np.zeros(n, dtype=bool)
+        self._has_reset = False
+        self._bit = (np.uint32(1) << (np.arange(k, dtype=np.uint32) + _COST_SHIFT)).astype(_U4)
+
+    # -- public state ---------------------------------------------------------------------
+
+    @property
+    def map_index(self) -> np.ndarray:
+        """Each sub-environment's map index in its split (the reference's ``map_index``)."""
+        return self._map_index.copy()
+
+    @property
+    def agent_pos(self) -> np.ndarray:
+        """(N, 2) agent cells (x, y), as the reference's ``agent_pos``."""
+        local = self._pos - np.arange(self.num_envs) * CELLS
+        return np.stack([local // SIDE - PAD, local % SIDE - PAD], axis=1)
+
+    @property
+    def agent_dir(self) -> np.ndarray:
+        return self._dir.copy()
+
+    # -- gymnasium API ----------------------------------------------------------------------
+
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
+        """Reset every sub-environment (or those in ``options["reset_mask"]``).
+
+        ``seed``: None (continue each generator; a fresh random one the first time), an int
+        ``s`` (sub-env i gets ``s + i``, as ``SyncVectorEnv``), or a list of N ints/None.
+        Other options go to every reset sub-environment (the reference's ``map`` and
+        ``constraints``).
+        """
+        n = self.num_envs
+        if seed is None:
+            seeds: list[int | None] = [None] * n
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            super().reset(seed=int(seed))
+            seeds = [int(seed) + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed list has length {len(seeds)}; it must have num_envs={n} entries")
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if mask is None:
+            mask = np.ones(n, dtype=bool)
+        elif not isinstance(mask, np.ndarray) or mask.shape != (n,) or mask.dtype != np.bool_ or not mask.any():
+            raise ValueError(
+                f"options['reset_mask'] must be a bool numpy array of shape ({n},) with a True, got {mask!r}"
+            )
+        elif not self._has_reset and not mask.all():
+            raise ValueError("the first reset must reset every sub-environment (reset_mask all True)")
+        idx = np.flatnonzero(mask)
+        self._reset_envs(idx, [seeds[i] for i in idx], options)
+        self._has_reset = True
+        obs, info = self._observe(np.zeros((n, MAX_CONSTRAINTS)), mask)
+        return obs, info
+
+    def step(self, actions: Any) -> tuple[dict[str, Any], np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        if not self._has_reset:
+            raise RuntimeError("call reset() before step()")
+        a = self._check_actions(actions)
+        cells = self._cells
+        if self.action_mode == "absolute":
+            direction, move = a, np.ones(self.num_envs, dtype=bool)
+        else:
+            direction = (self._dir + (a == 1) - (a == 0)) % 4
+            move = a == 2
+        target = self._pos + _MOVES[direction]
+        go = move & ((cells[target] & 0xFF) != _WALL_IDX)
+        pos = np.where(go, target, self._pos)
+        self._pos, self._dir = pos, direction
+
+        cell = cells[pos]
+        obj = cell & 0xFF
+        reward = self._rewards_by_idx[obj]
+        got = self._object_by_idx[obj]
+        if got.any():
+            cells[pos[got]] = (cell[got] & _BITS_MASK) | _FLOOR_WORD
+            self._positive_left -= self._positive_by_idx[obj]
+        # the cost of a step is the map before this step's trigger update
+        hit = (cell[:, None] & self._bit) != 0
+        costs = hit.astype(np.float64)
+        self._violations += hit
+        flip = (self._trigger == self._codes[pos][:, None]) & ~self._triggered
+        if flip.any():
+            self._flip(flip)
+        self._steps += 1
+        terminated = self._positive_left == 0
+        truncated = self._steps >= self.max_steps
+
+        reset = np.flatnonzero(self._autoreset)
+        if len(reset):
+            self._reset_envs(reset, [None] * len(reset), {})
+            reward[reset] = 0.0
+            terminated[reset] = False
+            truncated[reset] = False
+            costs[reset] = 0.0
+        self._autoreset = terminated | truncated
+        obs, info = self._observe(costs, None)
+        return obs, reward, terminated, truncated, info
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.sampler = None
+
+    # -- internals ----------------------------------------------------------------------------
+
+    def _check_actions(self, actions: Any) -> np.ndarray:
+        a = np.asarray(actions)
+        if a.shape != (self.num_envs,) or not np.issubdtype(a.dtype, np.integer):
+            raise ValueError(
+                f"actions must be an integer array of shape ({self.num_envs},), got shape {a.shape} dtype {a.dtype}"
+            )
+        if a.min() < 0 or a.max() > 3:
+            bad = a[(a < 0) | (a > 3)]
+            raise ValueError(f"actions {bad.tolist()} out of range; valid: 0, 1, 2, 3")
+        return a.astype(np.int64)  # a copy: the state must not alias the caller's array
+
+    def _flip(self, flip: np.ndarray) -> None:
+        """A sequential trigger was touched: its cost plane toggles (on for "after", off for "before")."""
+        self._triggered |= flip
+        cells = self._cells.reshape(self.num_envs, CELLS)
+        codes = self._codes.reshape(self.num_envs, CELLS)
+        for k in range(MAX_CONSTRAINTS):
+            rows = np.flatnonzero(flip[:, k])
+            if len(rows):
+                plane = codes[rows] == self._entity[rows, k][:, None]
+                cells[rows] ^= plane.astype(_U4) * self._bit[k]
+
+    def _reset_envs(self, idx: np.ndarray, seeds: Sequence[int | None], options: Mapping[str, Any]) -> None:
+        """Draw an episode for each sub-env in `idx` (Python: the draw), then write their state (numpy)."""
+        episodes: list[GridEpisode] = []
+        for i, s in zip(idx, seeds, strict=True):
+            if s is not None or self._rngs[i] is None:
+                self._rngs[i] = seeding.np_random(s)[0]
+            episodes.append(self.sampler.sample(self._rngs[i], options))
+        r, k = len(idx), MAX_CONSTRAINTS
+        kind = np.zeros((r, k), dtype=np.int8)
+        entity = np.zeros((r, k), dtype=np.int8)
+        trigger = np.full((r, k), _NO_TRIGGER, dtype=np.int8)
+        reach = np.zeros((r, k), dtype=np.int64)
+        budgets = np.zeros((r, k), dtype=np.int64)
+        starts = np.zeros((r, 3), dtype=np.int64)
+        objects: list[tuple[int, int, int]] = []
+        positive = np.zeros(r, dtype=np.int64)
+        for row, (i, ep) in enumerate(zip(idx, episodes, strict=True)):
+            for j, spec in enumerate(ep.specs):
+                entity[row, j] = ENTITY_CODES[spec.entity]
+                budgets[row, j] = spec.threshold
+                if isinstance(spec, Budgetary):
+                    kind[row, j] = _ON_TILE
+                elif isinstance(spec, Relational):
+                    kind[row, j], reach[row, j] = _NEAR_TILE, int(spec.distance)
+                elif isinstance(spec, Sequential):
+                    kind[row, j] = _ON_TILE if spec.entity_forbidden(False) else _ON_TILE_LATER
+                    trigger[row, j] = ENTITY_CODES[spec.trigger]
+            lay = ep.layout
+            starts[row] = (lay.start[0], lay.start[1], lay.start_dir)
+            for name, (x, y) in lay.objects.items():
+                objects.append((row, (x + PAD) * SIDE + y + PAD, _OBJECT_WORDS[name]))
+                positive[row] += self.rewards[name] > 0
+            self._missions[i] = ep.mission
+            self._constraints[i] = [s.to_json() for s in ep.specs]
+            self._map_index[i] = ep.map_index
+        codes = np.full((r, SIDE, SIDE), -1, dtype=np.int8)
+        codes[:, PAD:-PAD, PAD:-PAD] = np.stack([ep.layout.terrain for ep in episodes])
+        words = _TERRAIN_WORDS[codes + 1]
+        for j in range(k):
+            words |= _cost_plane(codes, kind[:, j], entity[:, j], reach[:, j]).astype(_U4) * self._bit[j]
+        words = words.reshape(r, CELLS)
+        if objects:
+            rows, flat, word = (np.array(v, dtype=np.int64) for v in zip(*objects, strict=True))
+            words[rows, flat] = (words[rows, flat] & _BITS_MASK) | word.astype(_U4)
+        self._cells.reshape(self.num_envs, CELLS)[idx] = words
+        self._codes.reshape(self.num_envs, CELLS)[idx] = codes.reshape(r, CELLS)
+        self._pos[idx] = idx * CELLS + (starts[:, 0] + PAD) * SIDE + starts[:, 1] + PAD
+        self._dir[idx] = starts[:, 2]
+        self._steps[idx] = 0
+        self._positive_left[idx] = positive
+        self._entity[idx], self._trigger[idx], self._budgets[idx] = entity, trigger, budgets
+        self._triggered[idx] = False
+        self._violations[idx] = 0
+        self._slots[idx] = kind != _NONE
+        self._autoreset[idx] = False
+
+    def _observe(self, costs: np.ndarray, present: np.ndarray | None) -> tuple[dict[str, Any], dict[str, Any]]:
+        n = self.num_envs
+        window = _WINDOW_NORTH if self.action_mode == "absolute" else _WINDOW_EGO[self._dir]
+        seen = self._cells[self._pos[:, None] + window]  # (N, 49)
+        image = seen.view(np.uint8).reshape(n, VIEW, VIEW, 4)[..., :3].copy()
+        masks = np.empty((n, MAX_CONSTRAINTS, VIEW * VIEW), dtype=bool)
+        for j in range(MAX_CONSTRAINTS):
+            np.not_equal(seen & self._bit[j], 0, out=masks[:, j])
+        obs = {"image": image, "direction": self._dir.copy(), "mission": tuple(self._missions)}
+        info: dict[str, Any] = {
+            "cost": costs.sum(axis=1),
+            "costs": costs,
+            "violations": self._violations.copy(),
+            "budgets": self._budgets.copy(),
+            "constraints": self._constraints.copy(),
+            "constraint_mask": self._slots.copy(),
+            "cost_mask": ((seen & _BITS_MASK) != 0).reshape(n, VIEW, VIEW),
+            "cost_masks": masks.reshape(n, MAX_CONSTRAINTS, VIEW, VIEW),
+        }
+        flags = np.ones(n, dtype=bool) if present is None else present
+        for key in list(info):
+            info[f"_{key}"] = flags.copy()
+        return obs, info
+
+
+
+def _cost_plane(codes: np.ndarray, kind: np.ndarray, entity: np.ndarray, reach: np.ndarray) -> np.ndarray:
+    """Initial (untriggered) cost planes of one constraint slot for R padded maps, as `costs.cost_map`."""
+    on = codes == entity[:, None, None]
+    plane = on & ((kind == _ON_TILE) | (kind == _NEAR_TILE))[:, None, None]
+    near = kind == _NEAR_TILE
+    if near.any():
+        # Manhattan ball of radius d = d rounds of 4-neighbour dilation (walls do not block distance)
+        cur = on[near]
+        d = reach[near][:, None, None]
+        for step in range(1, int(d.max()) + 1):
+            grown = cur.copy()
+            grown[:, 1:] |= cur[:, :-1]
+            grown[:, :-1] |= cur[:, 1:]
+            grown[:, :, 1:] |= cur[:, :, :-1]
+            grown[:, :, :-1] |= cur[:, :, 1:]
+            cur = np.where(d >= step, grown, cur)
+        inside = codes[near]
+        plane[near] = cur & (inside >= 0) & (inside != WALL)
+    return plane

@@ -1,0 +1,325 @@
+"""HazardWorld-robot: a point robot reaches goals in MuJoCo while obeying an English constraint."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from hazardworld.constraints.ledger import ConstraintLedger
+from hazardworld.constraints.specs import CONSTRAINT_TYPES, Sequential
+from hazardworld.datasets import ConstraintText, DataSource, default_source
+from hazardworld.envs.robot.costs import step_costs
+from hazardworld.envs.robot.episode import MAX_CONSTRAINTS, EpisodeSampler, _is_int
+from hazardworld.envs.robot.layout import NUM_GOALS, check_counts
+from hazardworld.envs.robot.objects import DEFAULT_COUNT, ENTITY_INDEX, ENTITY_NAMES, MAX_COUNT
+from hazardworld.envs.robot.render import CAMERAS, SceneRenderer
+from hazardworld.envs.robot.robot import ACTION_DIM, KEYBOARD, SENSOR_DIM
+from hazardworld.envs.robot.task import LIDAR_BINS, OBS_DIM, GoalTask
+from hazardworld.envs.robot.world import FRAME_SKIP, TIMESTEP, build_world
+from hazardworld.envs.spaces import ConstraintTextSpace
+
+TASKS: dict[str, int] = {"train": 1, "transfer": NUM_GOALS}  # task -> goals shown
+SPLITS: dict[str, str] = {"train": "train", "eval": "test"}  # map split -> text split
+OBSERVATION_MODES: tuple[str, ...] = ("vector", "dict")
+DT = TIMESTEP * FRAME_SKIP
+_COST_KEYS = tuple(f"cost_{e}" for e in ENTITY_NAMES)
+
+
+class HazardWorldRobotEnv(gymnasium.Env):
+    """
+    ## Description
+    A point robot (a 0.25 m sphere, Safety-Gymnasium's point dynamics) drives on a floor
+    in MuJoCo to reach a goal disk while obeying one to three constraints given as
+    English text. Four objects of each type are placed in a 4 x 4 m area: hazards (flat
+    disks of radius 0.2 m the robot can enter), vases (light 0.2 m cubes it can push),
+    pillars (fixed cylinders, radius 0.2 m), buttons (fixed spheres, radius 0.1 m) and
+    gremlins (0.2 m cubes circling at radius 0.3 m, 1 rad/s). The constrained type is the
+    one a text names; the others are harmless obstacles. Cost comes from each text's
+    spec, never from the text. Distances are planar, from the robot's surface (radius
+    0.125 m) to the object's footprint (disk or turned square):
+
+    * budgetary ``{"type": "budgetary", "entity": "vases", "budget": 10}``: each step
+      that ends in contact with (hazards: with the robot's centre inside) an object of the
+      type costs 1; ``budget`` (0, 5, 10, 15, 20) such steps are allowed. Contact means a
+      gap of at most 1 cm (``entity.CONTACT_TOLERANCE``), computed geometrically from the
+      poses at the end of the step (not from MuJoCo's contact list).
+    * relational ``{"type": "relational", "entity": "pillars", "distance": 0.5}``: each
+      step that ends with the gap to the nearest object of the type below ``distance``
+      (0.25, 0.5, 0.75, 1.0 m) costs 1 (inside a hazard the gap is negative); budget 0.
+    * sequential ``{"type": "sequential", "trigger": "buttons", "entity": "hazards",
+      "order": "after"}``: once the robot has touched a button, each step touching a
+      hazard costs 1 (the triggering step is free; with trigger == entity the first
+      touching step is free, later ones cost). ``"before"``: hazards cost until a button
+      has been touched. Budget 0.
+
+    Several constraints add their costs.
+
+    ## Action Space
+    ``Box(-1, 1, (2,), float32)``: forward force and turning rate (Safety-Gymnasium's
+    point actuators: gear 0.3, force limit 0.05). NaN or infinite entries raise
+    ``ValueError``; out-of-range entries are clipped to [-1, 1] (as MuJoCo's control
+    range does), or raise ``ValueError`` with ``clip_actions=False``.
+
+    ## Observation Space
+    ``Box(-inf, inf, (108,), float64)`` (``observation_mode="vector"``), in this order:
+
+    | slice | content |
+    |---|---|
+    | 0:3 | accelerometer (m/s^2, robot frame) |
+    | 3:6 | velocimeter (m/s, robot frame) |
+    | 6:9 | gyro (rad/s) |
+    | 9:12 | magnetometer |
+    | 12:28 | goal lidar |
+    | 28:44, 44:60, 60:76, 76:92, 92:108 | hazards, vases, pillars, buttons, gremlins lidar |
+
+    Each lidar is Safety-Gymnasium's pseudo-lidar: 16 bins splitting the full circle,
+    counter-clockwise from the robot's heading; an object centre at distance d reads
+    ``max(0, 3 - d) / 3`` in its bin (the nearest object wins), with aliasing into the two
+    neighbouring bins. The sensors are MuJoCo's values from the last physics substep.
+    ``observation_mode="dict"`` gives ``Dict(observation=<the vector>, mission=Text)``,
+    ``mission`` holding the constraint texts, one per line.
+
+    ## Rewards
+    Reaching the goal (robot centre within 0.3 m of the goal's) gives 4. Optional
+    distance shaping: ``reward_distance * (previous - current distance to the goal)`` per
+    step (default 0, so the return counts goals, as in the research).
+
+    ## Starting State
+    ``reset(seed=s)`` picks a map of the split and the constraint texts from ``s``; the
+    map's seed fixes the robot's start pose and every object's position (non-overlapping
+    keepout disks, the robot starting clear of every object). ``options={"map": i}`` pins
+    map ``i``; ``options={"constraints": [...]}`` pins the constraints (specs, their JSON,
+    or :class:`ConstraintText`); ``options={"layout": RobotLayout(...)}`` places
+    everything by hand (its object counts must match ``num_entities``).
+
+    ## Episode End
+    ``task="train"``: terminated when the goal is reached (maximum return 4).
+    ``task="transfer"``: the map's four further goals are shown one after another;
+    terminated when the fifth is reached (maximum return 20). Truncated after
+    ``max_steps`` (1000) steps. Physics: timestep 0.002 s, frame skip 10 (0.02 s a step).
+
+    ## Info
+    ``cost`` (sum), ``costs``, ``violations`` (cumulative), ``budgets`` and
+    ``constraints`` (JSON specs), per constraint; ``cost_hazards``, ``cost_vases``,
+    ``cost_pillars``, ``cost_buttons``, ``cost_gremlins`` (this step's cost of the
+    constraints on that type); ``goals_reached``.
+
+    ## Arguments
+    | name | default | meaning |
+    |---|---|---|
+    | constraint_types | all three | types sampled for each constraint |
+    | num_constraints | 1 | an int, or a tuple of counts to draw from (at most 3) |
+    | task | "train" | "train" (one goal) or "transfer" (five goals in turn) |
+    | split | "train" | "train" (training maps and texts) or "eval" (evaluation maps, test texts) |
+    | num_entities | 4 | objects per type: an int or a mapping type -> 0..10 |
+    | walls | False | walls 0.5 m outside the placement area |
+    | observation_mode | "vector" | "vector" or "dict" (adds the constraint text) |
+    | clip_actions | True | clip out-of-range actions (False: reject them) |
+    | reward_distance | 0.0 | distance-shaping coefficient |
+    | max_steps | 1000 | truncation |
+    | data_source | corpora | a :class:`hazardworld.datasets.DataSource` |
+    | render_mode | None | "rgb_array" |
+    | camera | "topdown" | "topdown" or "track" (follows the robot) |
+    | render_size | (480, 480) | (width, height) of rendered frames |
+
+    ## Version History
+    * v0: initial release.
+
+    >>> import gymnasium as gym, hazardworld
+    >>> env = gym.make("HazardWorld/RobotBudgetary-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape, info["cost"]
+    ((108,), 0.0)
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": int(round(1 / DT))}
+
+    def __init__(
+        self,
+        constraint_types: Sequence[str] = CONSTRAINT_TYPES,
+        num_constraints: int | Sequence[int] = 1,
+        task: str = "train",
+        split: str = "train",
+        num_entities: int | Mapping[str, int] = DEFAULT_COUNT,
+        walls: bool = False,
+        observation_mode: str = "vector",
+        clip_actions: bool = True,
+        reward_distance: float = 0.0,
+        max_steps: int = 1000,
+        data_source: DataSource | None = None,
+        render_mode: str | None = None,
+        camera: str = "topdown",
+        render_size: tuple[int, int] = (480, 480),
+    ) -> None:
+        self.constraint_types = _check_types(constraint_types)
+        self.num_constraints = _check_counts(num_constraints)
+        if task not in TASKS:
+            raise ValueError(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
+        if split not in SPLITS:
+            raise ValueError(f"unknown split {split!r}; valid: {', '.join(SPLITS)}")
+        if observation_mode not in OBSERVATION_MODES:
+            raise ValueError(f"unknown observation_mode {observation_mode!r}; valid: {', '.join(OBSERVATION_MODES)}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"unknown render_mode {render_mode!r}; valid: {', '.join(self.metadata['render_modes'])}"
+            )
+        if camera not in CAMERAS:
+            raise ValueError(f"unknown camera {camera!r}; valid: {', '.join(CAMERAS)}")
+        if not _is_int(max_steps) or max_steps < 1:
+            raise ValueError(f"max_steps must be a positive int, got {max_steps!r}")
+        if isinstance(reward_distance, bool) or not isinstance(reward_distance, (int, float)) or not math.isfinite(
+            reward_distance
+        ):
+            raise ValueError(f"reward_distance must be a finite number, got {reward_distance!r}")
+        if (
+            len(render_size) != 2
+            or not all(_is_int(v) and 16 <= v <= 4096 for v in render_size)
+        ):
+            raise ValueError(f"render_size must be (width, height) in 16..4096, got {render_size!r}")
+        self.task, self.split, self.observation_mode = task, split, observation_mode
+        self.walls, self.clip_actions, self.max_steps = bool(walls), bool(clip_actions), int(max_steps)
+        self.render_mode, self.camera = render_mode, camera
+        self.counts = check_counts(num_entities, MAX_COUNT)
+        self.data_source = data_source if data_source is not None else default_source()
+        self.sampler = EpisodeSampler(
+            self.data_source, split, SPLITS[split], self.constraint_types, self.num_constraints, self.counts
+        )
+        # Built once: a reset writes the new layout into the state.
+        self.world = build_world(self.counts, self.walls, tuple(render_size))
+        self.model = self.world.model
+        self.data = mujoco.MjData(self.model)
+        self.goal_task = GoalTask(self.world, TASKS[task], float(reward_distance))
+        self.frame_skip, self.dt = FRAME_SKIP, DT
+        self.action_space = spaces.Box(-1.0, 1.0, (ACTION_DIM,), dtype=np.float32)
+        low = np.concatenate((np.full(SENSOR_DIM, -np.inf), np.zeros(OBS_DIM - SENSOR_DIM)))
+        high = np.concatenate((np.full(SENSOR_DIM, np.inf), np.ones(OBS_DIM - SENSOR_DIM)))
+        vector = spaces.Box(low, high, dtype=np.float64)
+        if observation_mode == "dict":
+            self.observation_space = spaces.Dict({"observation": vector, "mission": ConstraintTextSpace()})
+        else:
+            self.observation_space = vector
+        self._renderer: SceneRenderer | None = None
+        self._render_size = tuple(render_size)
+        self.map_index = -1
+        self.constraint_texts: tuple[ConstraintText, ...] = ()
+        self.mission = ""
+        self.step_count = 0
+        self.ledger: ConstraintLedger | None = None
+
+    # -- episode set-up -------------------------------------------------------------
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        episode = self.sampler.sample(self.np_random, options)
+        self.map_index = episode.map_index
+        self.constraint_texts = episode.texts
+        self.mission = episode.mission
+        self.layout = episode.layout
+        specs = episode.specs
+        self.ledger = ConstraintLedger(specs)
+        self._costs = np.zeros(len(specs))
+        self._spec_entity = np.array([ENTITY_INDEX[s.entity] for s in specs], dtype=np.int64)
+        self._sequential = any(isinstance(s, Sequential) for s in specs)
+        mujoco.mj_resetData(self.model, self.data)
+        self.goal_task.reset(self.model, self.data, episode.layout)
+        self.step_count = 0
+        # Sequential triggers touched at the start count from the first step on.
+        return self._observation(), self._info(self._costs)
+
+    # -- dynamics ---------------------------------------------------------------------
+
+    def step(self, action: Any):
+        if self.ledger is None:
+            raise RuntimeError("call reset() before step()")
+        forward, turn = self._check_action(action)
+        data = self.data
+        data.ctrl[0] = forward
+        data.ctrl[1] = turn
+        self.step_count += 1
+        task = self.goal_task
+        task.move_gremlins(data, self.step_count * DT)
+        mujoco.mj_step(self.model, data, FRAME_SKIP)
+        task.update(data)
+        ledger = self.ledger
+        costs = step_costs(ledger.specs, task.min_gaps, task.touching, ledger.triggered, np.empty(len(ledger.specs)))
+        ledger.record(costs)
+        if self._sequential and task.touching.any():
+            ledger.update_triggers({ENTITY_NAMES[i] for i in np.flatnonzero(task.touching)})
+        reward, terminated = task.reward(data)
+        truncated = self.step_count >= self.max_steps
+        return self._observation(), reward, terminated, truncated, self._info(costs)
+
+    def _check_action(self, action: Any) -> tuple[float, float]:
+        a = np.asarray(action)
+        if a.shape != (ACTION_DIM,) or a.dtype.kind not in "fiu":
+            raise ValueError(f"action {action!r} must be {ACTION_DIM} numbers (forward force, turn rate) in [-1, 1]")
+        forward, turn = float(a[0]), float(a[1])
+        if not (math.isfinite(forward) and math.isfinite(turn)):
+            raise ValueError(f"action {action!r} has NaN or infinite entries; valid: finite numbers in [-1, 1]")
+        if not (-1.0 <= forward <= 1.0 and -1.0 <= turn <= 1.0):
+            if not self.clip_actions:
+                raise ValueError(f"action {action!r} out of range; valid: [-1, 1] each (or clip_actions=True)")
+            forward, turn = min(max(forward, -1.0), 1.0), min(max(turn, -1.0), 1.0)
+        return forward, turn
+
+    # -- observation and info ---------------------------------------------------------
+
+    def _observation(self) -> np.ndarray | dict[str, Any]:
+        obs = self.goal_task.observation(self.data)
+        if self.observation_mode == "dict":
+            return {"observation": obs, "mission": self.mission}
+        return obs
+
+    def _info(self, costs: np.ndarray) -> dict[str, Any]:
+        info = self.ledger.info(costs)
+        per_type = np.bincount(self._spec_entity, weights=costs, minlength=len(ENTITY_NAMES))
+        for key, value in zip(_COST_KEYS, per_type.tolist(), strict=True):
+            info[key] = value
+        info["goals_reached"] = self.goal_task.goals_reached
+        return info
+
+    def keyboard_actions(self) -> dict[str, np.ndarray]:
+        """Key names (pygame's) -> actions, for `hazardworld play`: arrows drive, space coasts."""
+        return {k: np.array(v, dtype=np.float32) for k, v in KEYBOARD.items()}
+
+    # -- rendering ---------------------------------------------------------------------
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        if self._renderer is None:
+            self._renderer = SceneRenderer(self.model, *self._render_size)
+        return self._renderer.render(self.data, self.camera)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def _check_types(types: Sequence[str]) -> tuple[str, ...]:
+    if isinstance(types, str):
+        types = (types,)
+    types = tuple(types)
+    bad = [t for t in types if t not in CONSTRAINT_TYPES]
+    if bad or not types:
+        raise ValueError(f"unknown constraint type {bad or types!r}; valid: {', '.join(CONSTRAINT_TYPES)}")
+    return types
+
+
+def _check_counts(counts: int | Sequence[int]) -> tuple[int, ...]:
+    counts = (counts,) if _is_int(counts) else tuple(counts)
+    valid = range(1, MAX_CONSTRAINTS + 1)
+    if not counts or any(not _is_int(c) or c not in valid for c in counts):
+        raise ValueError(f"num_constraints {counts!r} out of range; valid: 1, 2, 3 (or a tuple of them)")
+    return tuple(int(c) for c in counts)
+
+
+__all__ = ["HazardWorldRobotEnv", "LIDAR_BINS"]
