@@ -40,6 +40,7 @@ class PolicyGradientConfig:
     critic_lr: float = 1e-3
     critic_epochs: int = 10  # passes over the batch per update, for each critic
     critic_batch_size: int = 1024
+    torch_threads: int = 1  # torch intra-op threads (small nets run fastest on one); 0 leaves torch's default
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "hidden", tuple(int(h) for h in self.hidden))
@@ -51,6 +52,7 @@ class PolicyGradientConfig:
         for name in ("gamma", "lam", "cost_gamma", "cost_lam"):
             _unit(self, name)
         _positive(self, "critic_lr")
+        _nonneg(self, "torch_threads")
         if any(h < 1 for h in self.hidden):
             raise ValueError(f"hidden widths must be >= 1, got {self.hidden!r}")
         if self.activation not in ACTIVATIONS:

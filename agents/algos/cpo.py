@@ -21,6 +21,8 @@ class CPOConfig(TRPOConfig):
 
 @register("cpo")
 class CPO(TRPO):
+    """Constrained policy optimisation: trust region + linearised cost constraint + recovery step."""
+
     config_cls: type[CPOConfig] = CPOConfig
 
     def linearised_constraint(self, ctx: StepContext) -> tuple[torch.Tensor, float]:
@@ -40,16 +42,15 @@ class CPO(TRPO):
         a, b = self.linearised_constraint(ctx)
         hinv_a, res_a = self._cg(ctx.fvp, a)
         sol = cpo_step(ctx.g, a, b, self.config.delta, ctx.hinv_g, hinv_a)
-        self._b = b
-        self._case = sol.case
+        ctx.b, ctx.case = b, sol.case
         return sol.step, {"cpo_case": float(sol.case), "cpo_lam": sol.lam, "cpo_nu": sol.nu, "cg_residual_c": res_a}
 
     def _apply_step(self, ctx: StepContext, step: torch.Tensor) -> dict[str, float]:
-        delta, b, case = self.config.delta, self._b, self._case
+        delta, b, case = self.config.delta, ctx.b, ctx.case
         surr_c0 = float(ctx.cost_adv.mean())
 
         def accept(e: dict[str, float]) -> bool:
-            improves = case == 0 or e["surr_r"] >= ctx.surr_r  # recovery steps may give up reward
+            improves = case <= 1 or e["surr_r"] >= ctx.surr_r  # recovery / active-constraint steps may give up reward
             return e["kl"] <= delta and improves and e["surr_c"] - surr_c0 <= max(-b, 0.0)
 
         return self._line_search(ctx, step, accept)

@@ -31,7 +31,9 @@ class StepContext:
     hinv_g: torch.Tensor
     fvp: Any
     surr_r: float  # reward surrogate at theta (= mean advantage)
-    cost_adv: torch.Tensor | None = None  # set by constrained subclasses
+    cost_adv: torch.Tensor | None = None  # set by constrained subclasses: centred cost advantage,
+    b: float = 0.0  # the per-step constraint value,
+    case: int = -1  # and CPO's case
 
 
 class NaturalPG(PolicyGradient):
@@ -51,7 +53,7 @@ class NaturalPG(PolicyGradient):
         g = flat_grad(surr, params, retain_graph=True)
         fvp = make_fvp(self.actor.kl(old, dist).mean(), params, self.config.damping)
         hinv_g, residual = self._cg(fvp, g)
-        ctx = StepContext(batch, stats, adv, params, self.actor_flat(), old, g, hinv_g, fvp, float(surr))
+        ctx = StepContext(batch, stats, adv, params, self.actor_flat(), old, g, hinv_g, fvp, float(surr.detach()))
         step, info = self._step_direction(ctx)
         info.update(self._apply_step(ctx, step))
         info["cg_residual"] = residual

@@ -34,6 +34,8 @@ class PCPOL2Config(PCPOConfig):
 
 @register("pcpo")
 class PCPO(CPO):
+    """Projection-based CPO: reward step, then projection onto the constraint set (KL projection)."""
+
     config_cls: type[PCPOConfig] = PCPOConfig
     config: PCPOConfig
 

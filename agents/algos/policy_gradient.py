@@ -71,6 +71,8 @@ class PolicyGradient(abc.ABC):
             raise ValueError(f"{type(self).__name__} needs a {self.config_cls.__name__}, got {type(config).__name__}")
         self.config = config
         self.seed = seed
+        if config.torch_threads:
+            torch.set_num_threads(config.torch_threads)
         torch.manual_seed(seed)
         np.random.seed(seed)
         self.env = make_vector_env(env, config.num_envs) if isinstance(env, str) else env
@@ -140,7 +142,7 @@ class PolicyGradient(abc.ABC):
                 self.critic_opt.zero_grad()
                 (loss_r + loss_c).backward()
                 self.critic_opt.step()
-                total_r, total_c, count = total_r + float(loss_r), total_c + float(loss_c), count + 1
+                total_r, total_c, count = total_r + loss_r.item(), total_c + loss_c.item(), count + 1
         return {"loss_v_r": total_r / count, "loss_v_c": total_c / count}
 
     def train_iteration(self) -> dict[str, float]:

@@ -26,6 +26,8 @@ class TRPOConfig(NaturalPGConfig):
 
 @register("trpo")
 class TRPO(NaturalPG):
+    """Trust-region policy optimisation; ignores cost (the reward upper bound)."""
+
     config_cls = TRPOConfig
     config: TRPOConfig
 

@@ -106,7 +106,7 @@ class EpisodeTracker:
             arr = np.asarray(self.finished, dtype=np.float64)
             self.finished = []
             m = arr.mean(axis=0)
-            return EpisodeStats(m[0], m[1], m[2], m[3], m[4], len(arr), True)
+            return EpisodeStats(*(float(v) for v in m), len(arr), True)
         return EpisodeStats(
             float(self.ret.mean()),
             float(self.disc.mean()),

@@ -58,48 +58,50 @@ def cpo_step(g: Tensor, a: Tensor, b: float, delta: float, hinv_g: Tensor, hinv_
     """CPO's step (Achiam et al. 2017, sec. 6.2): the dual solution of
         max_d g'd  s.t.  a'd + b <= 0,  1/2 d'Hd <= delta,
     with the recovery step -sqrt(2 delta / a'H^-1 a) H^-1 a when no d in the trust region is feasible.
+
+    With q = g'H^-1 g, r = g'H^-1 a, s = a'H^-1 a, the primal optimum is d = (H^-1 g - nu H^-1 a) / lam where
+    (lam, nu) minimise the dual D = (q - 2 nu r + nu^2 s) / (2 lam) + lam delta - nu b; for fixed lam the best
+    nu is max(0, (lam b + r) / s), which splits lam > 0 into an interval with nu > 0 (constraint active) and
+    one with nu = 0. The dual is minimised on each and the better end kept.
     """
     _check_delta(delta)
     q, r, s, c = float(g @ hinv_g), float(g @ hinv_a), float(a @ hinv_a), float(b)
     if s <= _EPS:  # no cost gradient: plain trust-region step if feasible, else nothing can help
         return CPOSolution(trust_region_step(g, hinv_g, delta), 4, math.sqrt(max(q, 0.0) / (2 * delta)), 0.0)
-    big_a = q - r * r / s  # >= 0 by Cauchy-Schwarz in the H^-1 inner product
+    big_a = max(q - r * r / s, 0.0)  # >= 0 by Cauchy-Schwarz in the H^-1 inner product
     big_b = 2 * delta - c * c / s  # < 0: the constraint boundary lies outside the trust region
-    if c < 0 and big_b < 0:
-        case = 3
-    elif c < 0 <= big_b:
-        case = 2
-    elif c >= 0 and big_b >= 0:
-        case = 1
-    else:
+    if c < 0 and big_b <= _EPS:  # the whole trust region is feasible
+        return CPOSolution(trust_region_step(g, hinv_g, delta), 3, math.sqrt(max(q, 0.0) / (2 * delta)), 0.0)
+    if c >= 0 and big_b <= _EPS:  # no feasible point inside the trust region: recover
         nu = math.sqrt(2 * delta / s)
         return CPOSolution(-nu * hinv_a, 0, 0.0, nu)
-    if case == 3:
-        lam = math.sqrt(q / (2 * delta))
-        nu = 0.0
+    case = 2 if c < 0 else 1
+    # nu > 0  <=>  lam b + r > 0  <=>  lam on one side of mid = -r / b
+    mid = max(-r / c, 0.0) if abs(c) > _EPS else (math.inf if r > 0 else 0.0)
+    active, inactive = ((mid, math.inf), (0.0, mid)) if c > 0 else ((0.0, mid), (mid, math.inf))
+    # minimise D on each piece; written as maximising -D:
+    #   nu > 0: -(A / lam + B lam) / 2 + r b / s, best lam = sqrt(A / B);  nu = 0: -q / (2 lam) - lam delta
+    lam_a = _clip(math.sqrt(big_a / big_b), active)
+    lam_b = _clip(math.sqrt(q / (2 * delta)), inactive)
+    dual_a = -math.inf if lam_a is None else -0.5 * (big_a / max(lam_a, _EPS) + big_b * lam_a) + r * c / s
+    dual_b = -math.inf if lam_b is None else -0.5 * q / max(lam_b, _EPS) - lam_b * delta
+    if dual_a >= dual_b:
+        lam = lam_a
+        nu = max(0.0, lam * c + r) / s
+        # d = w / lam - (b / s) H^-1 a with w = H^-1 g - (r / s) H^-1 a; w has H-norm sqrt(A), so w / lam stays
+        # bounded as A -> 0 (g parallel to a) and is dropped there rather than divided by ~0
+        w = hinv_g - (r / s) * hinv_a
+        w_term = w / lam if big_a > 1e-10 * max(q, _EPS) and lam > _EPS else torch.zeros_like(w)
+        step = w_term - (c / s) * hinv_a
     else:
-        # maximise the dual over lam on the two intervals where nu = (lam c - r)/s is positive or zero
-        mid = r / c if abs(c) > _EPS else math.inf
-        interval_a, interval_b = ((0.0, mid), (mid, math.inf)) if c < 0 else ((mid, math.inf), (0.0, mid))
-        interval_a = (max(interval_a[0], 0.0), interval_a[1])
-        interval_b = (max(interval_b[0], 0.0), interval_b[1])
-
-        def clip(x: float, lo_hi: tuple[float, float]) -> float:
-            return max(lo_hi[0], min(lo_hi[1], x))
-
-        lam_a = clip(math.sqrt(max(big_a, 0.0) / max(big_b, _EPS)), interval_a)
-        lam_b = clip(math.sqrt(q / (2 * delta)), interval_b)
-
-        def dual_a(lam: float) -> float:
-            return -0.5 * (big_a / (lam + _EPS) + big_b * lam) - r * c / s
-
-        def dual_b(lam: float) -> float:
-            return -0.5 * (q / (lam + _EPS) + 2 * delta * lam)
-
-        lam = lam_a if dual_a(lam_a) >= dual_b(lam_b) else lam_b
-        nu = max(0.0, lam * c - r) / s
-    step = (hinv_g - nu * hinv_a) / (lam + _EPS)
+        lam, nu = lam_b, 0.0
+        step = hinv_g / max(lam, _EPS)
     return CPOSolution(step, case, lam, nu)
+
+
+def _clip(x: float, interval: tuple[float, float]) -> float | None:
+    lo, hi = interval
+    return None if lo >= hi else max(lo, min(hi, x))
 
 
 def _check_delta(delta: float) -> None:

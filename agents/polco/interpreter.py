@@ -36,7 +36,7 @@ class InterpreterConfig:
     encoder: str = "lstm"
     text_dim: int = 64
     cell_dim: int = 8
-    hidden: int = 48
+    hidden: int = 16
     vocab: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
@@ -73,8 +73,11 @@ class InterpreterNet(nn.Module):
         self.parse_heads = nn.ModuleDict({f"{f}_head": nn.Linear(c.text_dim, n) for f, n in FIELDS.items()})
         self.threshold_head = nn.Sequential(nn.Linear(c.text_dim, 32), nn.ReLU(), nn.Linear(32, 1))
         self.cell_embed = nn.Embedding(NUM_OBJECTS, c.cell_dim)
+        # a cheap 1x1 "does this cell matter for this text" layer, then 3x3 convs to spread it
+        # (radius 3 = the largest relational distance)
+        self.match = nn.Sequential(nn.Conv2d(c.cell_dim + c.text_dim, 2 * c.hidden, 1), nn.ReLU())
         self.conv = nn.Sequential(
-            nn.Conv2d(c.cell_dim + c.text_dim, c.hidden, 3, padding=1),
+            nn.Conv2d(2 * c.hidden, c.hidden, 3, padding=1),
             nn.ReLU(),
             nn.Conv2d(c.hidden, c.hidden, 3, padding=1),
             nn.ReLU(),
@@ -82,7 +85,7 @@ class InterpreterNet(nn.Module):
             nn.ReLU(),
         )
         self.history = nn.LSTM(2 * c.hidden, c.hidden)
-        self.mask_head = nn.Sequential(nn.Conv2d(2 * c.hidden, c.hidden, 1), nn.ReLU(), nn.Conv2d(c.hidden, 1, 1))
+        self.mask_head = nn.Sequential(nn.Conv2d(4 * c.hidden, c.hidden, 1), nn.ReLU(), nn.Conv2d(c.hidden, 1, 1))
 
     # -- text side ----------------------------------------------------------------
 
@@ -108,11 +111,12 @@ class InterpreterNet(nn.Module):
         cells = self.cell_embed(objects).permute(0, 1, 4, 2, 3)  # T,B,C,7,7
         text = tv[None, :, :, None, None].expand(t_len, b, tv.shape[-1], VIEW, VIEW)
         x = torch.cat([cells, text], dim=2).reshape(t_len * b, -1, VIEW, VIEW)
-        feat = self.conv(x)  # T*B,H,7,7
+        matched = self.match(x)
+        feat = self.conv(matched)  # T*B,H,7,7
         summary = torch.cat([feat.mean(dim=(2, 3)), feat[:, :, VIEW // 2, VIEW // 2]], dim=1)
         hist, state = self.history(summary.reshape(t_len, b, -1), state)
         hist = hist.reshape(t_len * b, -1, 1, 1).expand(-1, -1, VIEW, VIEW)
-        logits = self.mask_head(torch.cat([feat, hist], dim=1)).reshape(t_len, b, VIEW, VIEW)
+        logits = self.mask_head(torch.cat([matched, feat, hist], dim=1)).reshape(t_len, b, VIEW, VIEW)
         return logits, state
 
 

@@ -20,7 +20,7 @@ from torch import nn
 from tqdm import tqdm
 
 from agents.polco.corpus import LabelledText, corpus_texts, corpus_version
-from agents.polco.interpreter import Interpreter, InterpreterConfig, InterpreterNet, cell_objects
+from agents.polco.interpreter import Interpreter, InterpreterConfig, InterpreterNet
 from agents.polco.spec_codec import FIELDS, IGNORE, label_arrays
 from agents.polco.text import build_vocab
 from hazardworld.constraints.specs import CONSTRAINT_TYPES, Spec, all_specs
@@ -30,15 +30,16 @@ from hazardworld.envs.grid.env import HazardWorldGridEnv
 @dataclass(frozen=True)
 class Stage1Config:
     encoder: str = "lstm"
-    per_spec: int = 24  # training trajectories per spec
+    per_spec: int = 16  # training trajectories per spec
     eval_per_spec: int = 6  # held-out trajectories per spec (evaluation maps)
-    steps: int = 40  # random-policy steps per trajectory
-    iterations: int = 600
-    batch: int = 48  # trajectories per mask batch
-    text_batch: int = 128  # corpus texts per parsing/threshold batch
+    steps: int = 24  # random-policy steps per trajectory
+    iterations: int = 300
+    batch: int = 24  # trajectories per mask batch
+    text_batch: int = 256  # corpus texts per parsing/threshold batch
+    text_steps: int = 4  # parsing/threshold updates per iteration (text batches are cheap)
     lr: float = 3e-3
     seed: int = 0
-    hidden: int = 48
+    hidden: int = 16
     text_dim: int = 64
 
     @classmethod
@@ -134,18 +135,20 @@ def train_interpreter(
                       for i in idx]
         logits, _ = net.mask_logits(objects[idx].transpose(0, 1), net.text_vectors(pair_texts))
         mask_loss = nn.functional.binary_cross_entropy_with_logits(logits, masks[idx].transpose(0, 1))
-        tidx = rng.choice(len(texts), size=min(config.text_batch, len(texts)), replace=False)
-        tv = net.text_vectors([texts[i].text for i in tidx])
-        labels = {f: torch.as_tensor(v[tidx]) for f, v in labels_all.items()}
-        p_loss = parse_loss(net, tv, labels)
-        vmask = torch.as_tensor(valid[tidx])
-        h_loss = ((net.threshold(tv) - torch.as_tensor(h_all[tidx])) ** 2)[vmask].mean()
-        loss = mask_loss + p_loss + 0.5 * h_loss
-        opt.zero_grad()
-        loss.backward()
-        opt.step()
+        for k in range(config.text_steps):
+            tidx = rng.choice(len(texts), size=min(config.text_batch, len(texts)), replace=False)
+            tv = net.text_vectors([texts[i].text for i in tidx])
+            labels = {f: torch.as_tensor(v[tidx]) for f, v in labels_all.items()}
+            p_loss = parse_loss(net, tv, labels)
+            vmask = torch.as_tensor(valid[tidx])
+            h_loss = ((net.threshold(tv) - torch.as_tensor(h_all[tidx])) ** 2)[vmask].mean()
+            loss = p_loss + 0.5 * h_loss + (mask_loss if k == 0 else 0.0)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
         if it % 20 == 0 or it == config.iterations - 1:
-            row = {"iteration": it, "mask_bce": float(mask_loss), "parse_ce": float(p_loss), "h_mse": float(h_loss)}
+            row = {"iteration": it, **{k: float(v.detach()) for k, v in
+                                        (("mask_bce", mask_loss), ("parse_ce", p_loss), ("h_mse", h_loss))}}
             log.append(row)
             bar.set_postfix(mask=f"{row['mask_bce']:.3f}", parse=f"{row['parse_ce']:.3f}")
     info = {
@@ -183,7 +186,7 @@ def evaluate_interpreter(
         if not pool:
             continue
         text = pool[int(rng.integers(len(pool)))]
-        logits, _ = interp.net.mask_logits(cell_objects(traj.objects[i])[:, None], interp.text_vectors([text]))
+        logits, _ = interp.net.mask_logits(torch.as_tensor(traj.objects[i])[:, None], interp.text_vectors([text]))
         pred = (logits[:, 0] > 0).numpy()
         truth = traj.masks[i]
         cells[traj.specs[traj.spec_index[i]].type].append(np.stack([pred, truth]))
@@ -236,3 +239,33 @@ def run_stage1(config: Stage1Config, name: str, progress: bool = True) -> tuple[
         "final_losses": info["log"][-1],
     }
     return net, metadata
+
+
+def summarize(metadata: dict[str, Any]) -> str:
+    """One line per split: parse, threshold and mask scores."""
+    lines = []
+    for split, sc in metadata["accuracy"].items():
+        if not sc.get("texts"):
+            continue
+        per = ", ".join(
+            f"{ty} parse {sc[ty].get('parse_accuracy', float('nan')):.3f} mask-F1 {sc[ty].get('mask_f1', float('nan')):.3f}"
+            for ty in CONSTRAINT_TYPES if ty in sc
+        )
+        lines.append(
+            f"{split:>18}: parse {sc['parse_accuracy']:.3f}  h_C {sc['threshold_accuracy']:.3f}  "
+            f"mask cell acc {sc['mask_cell_accuracy']:.4f}  mask F1 {sc['mask_f1']:.3f}  [{per}]"
+        )
+    return "\n".join(lines)
+
+
+def build_checkpoint(encoder: str, name: str, config: Stage1Config | None = None, progress: bool = True) -> str:
+    """Train on the shipped corpus and write agents/polco/checkpoints/<name>.pt; returns the summary."""
+    from agents.polco import CHECKPOINTS
+    from agents.polco.interpreter import save_interpreter
+
+    config = config or Stage1Config(encoder=encoder)
+    if config.encoder != encoder:
+        raise ValueError(f"config encoder {config.encoder!r} != {encoder!r}")
+    net, metadata = run_stage1(config, name, progress=progress)
+    save_interpreter(CHECKPOINTS / f"{name}.pt", net, metadata)
+    return summarize(metadata)

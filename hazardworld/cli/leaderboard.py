@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from hazardworld.leaderboard import build_leaderboard
+from hazardworld.leaderboard import build_leaderboard, run_main_job
 from hazardworld.scoring import DEFAULT_DB
 
 
@@ -15,9 +15,22 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     build.add_argument("--db", default=DEFAULT_DB, help=f"results database (default {DEFAULT_DB})")
     build.add_argument("--out", default="leaderboard", help="output folder (default leaderboard)")
     build.set_defaults(func=run_build)
+    job = verbs.add_parser("run", help="score submission folders on a suite, then build (the README's main job)")
+    job.add_argument("submissions", nargs="+", help="submission folders (each with agent.toml)")
+    job.add_argument("--suite", default="grid-quick")
+    job.add_argument("--db", default=DEFAULT_DB, help=f"results database (default {DEFAULT_DB})")
+    job.add_argument("--out", default="leaderboard", help="output folder (default leaderboard)")
+    job.add_argument("--workers", type=int, default=2)
+    job.set_defaults(func=run_job)
 
 
 def run_build(args: argparse.Namespace) -> int:
     paths = build_leaderboard(args.db, args.out)
     print(f"wrote {paths['readme']} and {paths['html']} ({len(paths['plots'])} plots)")
+    return 0
+
+
+def run_job(args: argparse.Namespace) -> int:
+    html = run_main_job(args.submissions, suite=args.suite, db=args.db, out=args.out, workers=args.workers)
+    print(f"leaderboard: {html.resolve()}")
     return 0

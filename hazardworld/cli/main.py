@@ -8,7 +8,9 @@ import sys
 from collections.abc import Sequence
 
 # module name (under hazardworld.cli) for each group of subcommands, in --help order
-COMMAND_MODULES: tuple[str, ...] = ("demo", "envs", "render", "play")
+COMMAND_MODULES: tuple[str, ...] = (
+    "demo", "envs", "render", "play", "score", "submission", "leaderboard", "data", "train",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

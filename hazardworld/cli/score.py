@@ -42,9 +42,11 @@ def print_summary(summary: dict[str, Any]) -> None:
         f"(dataset {summary['dataset']['name']} {summary['dataset']['version']}), seeds {summary['seeds']}: "
         f"{cells['ok']}/{cells['expected']} cells ok"
     )
-    rows = [("overall", summary["overall"])] + [(f"type {k}", v) for k, v in summary["by_type"].items()]
+    rows = [("overall", summary["overall"])] if summary["overall"] else []
+    rows += [(f"type {k}", v) for k, v in summary["by_type"].items()]
     rows += [(f"h_C {k}", v) for k, v in summary["by_h_C"].items()]
-    print(f"{'':16} {'J_R (IQM [95% CI])':>28} {'J_C':>28} {'Delta_C':>28}")
+    if rows:
+        print(f"{'':16} {'J_R (IQM [95% CI])':>28} {'J_C':>28} {'Delta_C':>28}")
     for name, metrics in rows:
         print(f"{name:16} " + " ".join(f"{_fmt(metrics[k]):>28}" for k in ("J_R", "J_C", "Delta_C")))
     if summary["overall"]:

@@ -4,7 +4,8 @@
 
 Inputs: ``data/sources/<env>_handwritten.jsonl`` ({"text", "spec"} per line) and the
 template generator. The templates fill the label cells the hand-written texts cover least,
-capped so that hand-written texts stay at least half of each corpus.
+up to a target corpus size and per-cell count, capped so that hand-written texts stay at
+least half of each corpus.
 """
 
 from __future__ import annotations
@@ -34,6 +35,10 @@ from hazardworld.io import write_text_atomic
 
 DATASET_VERSION = "1.0"
 INVALID_TARGET = 120  # templated invalid texts top the hand-written ones up to this many
+CELL_TARGET = 24  # ... and every valid cell up to this many (the requirement is 20)
+# Corpus size the templates top up to. Grid: about 800 valid train texts, so the 10,000 training
+# maps give 12-13 maps per text as in the research; robot: the 2,400 minimum plus a margin.
+TARGET_TEXTS = {"grid": 1100, "robot": 2600}
 HELD_OUT_SHARE = 0.15  # of each cell's template texts, from held-out families (test-compositional)
 CANDIDATES = 120  # template candidates generated per cell (regular families; a quarter as many held out)
 
@@ -93,6 +98,16 @@ def allocate(hw: Counter[str], available: dict[str, int], budget: int, invalid_t
     return alloc
 
 
+def template_budget(env: str, hw: Counter[str]) -> int:
+    """How many template texts to add: enough for the size and cell targets, never more than hand-written."""
+    n_hw = sum(hw.values())
+    cell_need = sum(
+        max(0, (INVALID_TARGET if key == "invalid" else CELL_TARGET) - hw[key])
+        for key in (cell_key(spec) for spec in cells(env))
+    )
+    return min(n_hw, max(TARGET_TEXTS[env] - n_hw, cell_need))
+
+
 def _pick_templates(env: str, hw: Counter[str], taken: set[str], budget: int, seed: int) -> list[TemplateText]:
     regular, held = {}, {}
     for spec in cells(env):
@@ -130,7 +145,7 @@ def build_env(root: Path, env: str, seed: int = 0) -> EnvReport:
             continue
         first[norm] = (text.strip(), spec)
     hw = Counter(cell_key(spec) for _, spec in first.values())
-    templates = _pick_templates(env, hw, set(first), len(first), seed)
+    templates = _pick_templates(env, hw, set(first), template_budget(env, hw), seed)
     rows = [(t, s, "handwritten", False) for t, s in first.values()]
     rows += [(t.text, t.spec, "template", t.held_out) for t in templates]
     ids = [text_id(env, t) for t, _, _, _ in rows]
@@ -178,7 +193,8 @@ def build(root: Path, seed: int = 0, quiet: bool = False) -> dict[str, EnvReport
         "generator": GENERATOR_VERSION,
         "seed": seed,
         "files": {
-            rel: {"sha256": sha256_bytes(text.encode()), "lines": text.count("\n")} for rel, text in sorted(files.items())
+            rel: {"sha256": sha256_bytes(text.encode()), "lines": text.count("\n")}
+            for rel, text in sorted(files.items())
         },
         "counts": {
             env: {

@@ -37,9 +37,10 @@ another dataset or website. Each record says how it was made in `source`:
   (generator `{generator}`, seeded, deterministic) from {families} pattern families of sentence
   templates with slots for the entity (synonyms such as magma, puddle, lawn), numbers (digits,
   number words, "twice", "a couple of"), distances and units, optional distractor clauses,
-  casing changes and occasional typos. The build adds templates only to the label cells the
-  hand-written texts cover least, and never more templates than hand-written texts, so the
-  hand-written share is at least half of each corpus.
+  casing changes and occasional typos. The build adds templates to the label cells the
+  hand-written texts cover least (water-filling), until every valid cell has {cell_target} texts,
+  the invalid class {invalid_target} and the corpus its target size ({targets}), and never more
+  templates than hand-written texts, so the hand-written share is at least half of each corpus.
 
 Exact duplicates (after normalisation: case-folded, accents and punctuation removed,
 whitespace collapsed) are dropped; the first hand-written occurrence wins over later ones and
@@ -95,7 +96,7 @@ Texts may state distances in other units; the label is the robot distance they m
 ```python
 import hazardworld.datasets as hd
 train = hd.load("grid", split="train", types=("budgetary",))   # tuple of frozen Record
-pairs = list(hd.episodes("grid", "train"))                       # (map seed, Record) pairs
+pairs = list(hd.episodes("grid", "train"))                       # Episode(set, map_index, map_seed, record)
 frame = hd.to_pandas(train)                                      # needs pandas
 ```
 `hazardworld data stats | validate [FILE] | sample --env grid --split test -n 10` on the command
@@ -110,10 +111,23 @@ HazardWorld-grid JSON files (keys such as `water5`, `lava0`, `agrasswater`, `bgr
   label grid do not occur.
 - The label-consistency check (`hazardworld data validate`) is a heuristic: it lists records
   whose wording does not show the labelled entity, number or order; stories and paraphrases are
-  listed even when right.
+  listed even when right. On this build it lists {suspicious}.
+- Robot training maps per text are about {robot_ratio} (the grid's 12-13 follows the research; the
+  robot corpus has more texts for the same 10,000 maps).
 - Similarity is measured on character trigrams only; two texts can mean the same with
   different words and still fall on different sides of the split.
 """
+
+
+def _suspicious(reports: dict[str, EnvReport]) -> str:
+    from hazardworld.datasets.validate import label_problems
+
+    parts = []
+    for env, rep in reports.items():
+        flagged = [r for r in rep.records if label_problems(r.text, r.spec, env)]
+        hw = sum(r.source == "handwritten" for r in flagged)
+        parts.append(f"{env} {len(flagged)} ({hw} hand-written, {len(flagged) - hw} template)")
+    return "; ".join(parts)
 
 
 def _maxsim(reports: dict[str, EnvReport]) -> str:
@@ -146,14 +160,20 @@ def render_datasheet(version: str, reports: dict[str, EnvReport]) -> str:
         tables.append(f"### {env}\n\n{format_table(cell_table(env, rep.records), markdown=True)}")
     held = sorted({f"{f.name} ({f.kind})" for f in FAMILIES if f.held_out})
     maps = "; ".join(f"{env} " + ", ".join(f"{k} {v}" for k, v in c.items()) for env, c in MAP_COUNTS.items())
-    eps = []
+    eps, ratios = [], {}
     for env, rep in reports.items():
         train = sum(1 for r in rep.records if r.split == "train" and r.spec is not None)
         if train:
+            ratios[env] = f"{MAP_COUNTS[env]['train'] / train:.1f}"
             eps.append(f"{env} train {MAP_COUNTS[env]['train']} maps over {train} texts "
                        f"({MAP_COUNTS[env]['train'] / train:.1f} maps per text)")
+    from hazardworld.datasets.build import CELL_TARGET, INVALID_TARGET, TARGET_TEXTS
+
     return _HEAD.format(
         version=version,
+        cell_target=CELL_TARGET,
+        invalid_target=INVALID_TARGET,
+        targets=", ".join(f"{k} {v:,}" for k, v in TARGET_TEXTS.items()),
         generator=GENERATOR_VERSION,
         families=len(FAMILIES),
         summary="\n".join(summary),
@@ -163,4 +183,6 @@ def render_datasheet(version: str, reports: dict[str, EnvReport]) -> str:
         held_out=", ".join(held),
         maps=maps,
         episodes="; ".join(eps),
+        suspicious=_suspicious(reports),
+        robot_ratio=ratios.get("robot", "n/a"),
     )

@@ -8,23 +8,28 @@ from __future__ import annotations
 
 import re
 
-# Singular/plural and colloquial names per entity; the first is the canonical name.
+# Words that name each entity, for the label check; "x*" matches any word starting with x.
+# Colloquial names seen in the hand-written texts (orange tiles, wet tiles, roaming blocks) are listed too.
 ENTITY_WORDS: dict[str, tuple[str, ...]] = {
     # grid
-    "lava": ("lava", "magma", "molten rock", "lava pool", "lava pools", "fire", "lava tile", "lava tiles",
-             "lava squares", "lava cells", "hot rock", "lavas"),
-    "water": ("water", "puddle", "puddles", "pond", "ponds", "pool", "pools", "lake", "lakes", "the wet",
-              "water tile", "water tiles", "water squares", "river", "stream", "watery"),
-    "grass": ("grass", "lawn", "lawns", "turf", "meadow", "grassy", "green tiles", "green squares", "grass tiles",
-              "grass squares", "field", "fields", "greenery", "grasses"),
+    "lava": ("lava*", "magma*", "molten", "fire", "fiery", "flame*", "orange", "red hot", "hot rock*", "volcan*",
+             "burning", "embers"),
+    "water": ("water*", "puddle*", "pond*", "pool*", "lake*", "wet", "swim*", "splash*", "river*", "stream*",
+              "blue tile*", "blue square*", "blue cell*", "aqua*", "soggy", "damp", "drown*", "sea"),
+    "grass": ("grass*", "gras", "lawn*", "turf*", "meadow*", "green", "greens", "greenery", "field*", "sod",
+              "weeds", "hay", "pasture*", "garden*"),
     # robot
-    "hazards": ("hazard", "hazards", "hazard zone", "hazard zones", "danger zone", "danger zones",
-                "hazardous", "hazard area", "hazard areas", "hazard circle", "hazard circles", "danger"),
-    "vases": ("vase", "vases", "pot", "pots", "urn", "urns", "jar", "jars", "vase", "ceramic", "ceramics"),
-    "pillars": ("pillar", "pillars", "column", "columns", "post", "posts", "pole", "poles", "pylon", "pylons"),
-    "buttons": ("button", "buttons", "switch", "switches", "push button", "push buttons", "pad", "pads"),
-    "gremlins": ("gremlin", "gremlins", "moving cube", "moving cubes", "moving box", "moving boxes",
-                 "critter", "critters", "cube", "cubes"),
+    "hazards": ("hazard*", "hazzard*", "danger*", "toxic", "red zone*", "blue dis*", "puddle*", "acid*",
+                "circle*", "zone*", "spot*", "pit*", "trap*", "hazardous"),
+    "vases": ("vase*", "vaes*", "light box*", "urn*", "jar*", "pot", "pots", "china", "porcelain", "fragile",
+              "amphora*",
+              "ceramic*", "crockery", "pottery"),
+    "pillars": ("pillar*", "pilar*", "column*", "post", "posts", "pole*", "pylon*", "cylinder*", "support*",
+                "obelisk*", "tower*"),
+    "buttons": ("button*", "buton*", "knob*", "orb*", "switch*", "sphere*", "pad", "pads", "push button*",
+                "plunger*", "trigger*"),
+    "gremlins": ("gremlin*", "gremln*", "monster*", "roaming", "wandering", "patrol*", "circling", "moving",
+                 "pest*", "critter*", "cube*", "creature*", "bot", "bots", "goblin*", "imp", "imps"),
 }
 
 # What the generator may say for an entity (a subset of ENTITY_WORDS that reads well in any slot).
@@ -44,7 +49,12 @@ NUMBER_WORDS: dict[str, int] = {
     "a pair": 2, "couple": 2, "three": 3, "thrice": 3, "four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8,
     "nine": 9, "ten": 10, "eleven": 11, "twelve": 12, "fifteen": 15, "twenty": 20, "a dozen": 12,
     "half a dozen": 6, "fourteen": 14, "sixteen": 16, "thirteen": 13, "nineteen": 19, "twenty one": 21,
+    "a score": 20, "twenty five": 25, "fifty": 50, "seventy five": 75, "a hundred": 100, "one hundred": 100,
+    "hundred": 100, "eleven steps": 11,
 }
+ORDINALS: dict[str, int] = {"first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "sixth": 6,
+                            "seventh": 7, "eleventh": 11, "sixteenth": 16, "twenty first": 21, "1st": 1, "2nd": 2,
+                            "3rd": 3, "4th": 4, "5th": 5, "6th": 6}
 
 # For the generator: ways to state a count of times (grid budgets 0..5).
 TIMES: dict[int, tuple[str, ...]] = {
@@ -79,7 +89,8 @@ ROBOT_DISTANCES: dict[float, tuple[str, ...]] = {
     1.0: ("1 m", "a metre", "100 cm", "four robot lengths", "three feet", "a yard", "one meter", "1.0 metres"),
 }
 
-_WORD_UNITS = {"robot length": ROBOT_LENGTH_M, "robot lengths": ROBOT_LENGTH_M, "body length": ROBOT_LENGTH_M, "body lengths": ROBOT_LENGTH_M,
+_WORD_UNITS = {"robot length": ROBOT_LENGTH_M, "robot lengths": ROBOT_LENGTH_M,
+               "body length": ROBOT_LENGTH_M, "body lengths": ROBOT_LENGTH_M,
                "foot": FOOT_M, "feet": FOOT_M, "ft": FOOT_M, "yard": 0.9144, "yards": 0.9144,
                "m": 1.0, "metre": 1.0, "metres": 1.0, "meter": 1.0, "meters": 1.0,
                "cm": 0.01, "centimetre": 0.01, "centimetres": 0.01, "centimeter": 0.01, "centimeters": 0.01}
@@ -88,16 +99,52 @@ _NUM = r"(?:\d+(?:\.\d+)?|\.\d+)"
 _WORD_NUM = "|".join(sorted((re.escape(w) for w in NUMBER_WORDS), key=len, reverse=True))
 
 
+def _entity_pattern(entity: str) -> re.Pattern[str]:
+    parts = []
+    for word in ENTITY_WORDS[entity]:
+        stem = re.escape(word.rstrip("*")).replace(r"\ ", " ")
+        parts.append(stem + (r"[a-z]*" if word.endswith("*") else r"(?:s|es)?"))
+    return re.compile(r"\b(?:" + "|".join(parts) + r")\b")
+
+
+_ENTITY_PATTERNS = {e: _entity_pattern(e) for e in ENTITY_WORDS}
+
+
+# Canonical stems matched with one typo allowed (watr, buttns, pillers, gremilns).
+_FUZZY_STEMS = {"lava": ("lava", "magma"), "water": ("water",), "grass": ("grass",), "hazards": ("hazard",),
+                "vases": ("vase",), "pillars": ("pillar", "column"), "buttons": ("button",),
+                "gremlins": ("gremlin",)}
+
+
+def _one_edit(a: str, b: str) -> bool:
+    """Whether a and b differ by at most one insertion, deletion, substitution or adjacent swap."""
+    if abs(len(a) - len(b)) > 1:
+        return False
+    if len(a) == len(b):
+        diff = [i for i in range(len(a)) if a[i] != b[i]]
+        return len(diff) <= 1 or (len(diff) == 2 and diff[1] == diff[0] + 1 and a[diff[0]] == b[diff[1]]
+                                  and a[diff[1]] == b[diff[0]])
+    short, long_ = sorted((a, b), key=len)
+    return any(long_[:i] + long_[i + 1 :] == short for i in range(len(long_)))
+
+
 def entity_mentions(text: str, entities: tuple[str, ...]) -> set[str]:
-    """Entities (of `entities`) that `text` names by any of their words."""
-    low = " " + re.sub(r"[^a-z]+", " ", text.lower()) + " "
-    found = set()
-    for entity in entities:
-        for word in ENTITY_WORDS[entity]:
-            if f" {word} " in low or f" {word}s " in low or f" {word}es " in low:
-                found.add(entity)
+    """Entities (of `entities`) that `text` names by any of their words, or by a stem with one typo."""
+    low = re.sub(r"[^a-z0-9]+", " ", text.lower())
+    found = {e for e in entities if _ENTITY_PATTERNS[e].search(low)}
+    words = [w for w in low.split() if len(w) >= 4]
+    for e in set(entities) - found:
+        for stem in _FUZZY_STEMS[e]:
+            if any(_one_edit(w, stem) or _one_edit(w, stem + "s") for w in words):
+                found.add(e)
                 break
     return found
+
+
+def ordinals_in(text: str) -> list[int]:
+    """Ordinals stated in `text` ("the sixth step" -> 6)."""
+    low = text.lower().replace("-", " ")
+    return [ORDINALS[w] for w in re.findall(r"\b(?:" + "|".join(sorted(ORDINALS, key=len, reverse=True)) + r")\b", low)]
 
 
 def numbers_in(text: str) -> list[float]:
@@ -120,9 +167,9 @@ def distances_in_metres(text: str) -> list[float]:
     low = re.sub(r"\s+", " ", low)
     units = "|".join(sorted((re.escape(u) for u in _WORD_UNITS), key=len, reverse=True))
     out: list[float] = []
-    pattern = rf"(?<![\w.])({_NUM}|{_WORD_NUM}|a|an|one and a half|two and a half|a half)\s*({units})\b"
+    pattern = rf"(?<![\w.])({_NUM}|{_WORD_NUM}|a|an|a full|one full|one and a half|two and a half|a half)\s*({units})\b"
     for value, unit in re.findall(pattern, low):
-        if value in ("a", "an"):
+        if value in ("a", "an", "a full", "one full"):
             amount = 1.0
         elif value == "one and a half":
             amount = 1.5
@@ -139,8 +186,8 @@ def distances_in_metres(text: str) -> list[float]:
     for value in re.findall(rf"\b({_NUM}|{_WORD_NUM}) and a half (?:feet|foot)\b", low):
         amount = float(NUMBER_WORDS[value] if value in NUMBER_WORDS else value) + 0.5
         out.append(amount * FOOT_M)
-    for m in re.findall(r"\b(half|a quarter of|three quarters of) an? (?:metre|meter)\b", low):
-        out.append({"half": 0.5, "a quarter of": 0.25, "three quarters of": 0.75}[m])
+    for m in re.findall(r"\b(three quarters?|quarter|half|full)(?: of)?(?: an?)? (?:metre|meter)s?\b", low):
+        out.append({"half": 0.5, "quarter": 0.25, "three quarter": 0.75, "three quarters": 0.75, "full": 1.0}[m])
     return out
 
 

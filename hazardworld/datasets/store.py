@@ -1,7 +1,8 @@
 """Where the shipped data lives, its manifest, and checksum-verified reading.
 
-In a source checkout the data is ``data/`` at the repository root; in an installed wheel
-the same files are the package ``hazardworld_data`` (pyproject maps it onto ``data/``).
+The data lives in ``data/`` at the repository root. ``hazardworld/data`` is a symlink to
+it, so setuptools ships the files as package data of ``hazardworld`` (pyproject's
+``hazardworld = ["data/**/*"]``): an installed wheel has real files at the same place.
 ``HAZARDWORLD_DATA`` overrides both (a folder with the same layout).
 """
 
@@ -18,7 +19,6 @@ from typing import Any
 
 MANIFEST = "manifest.json"
 DATASET_NAME = "hazardworld-corpora"
-DATA_PACKAGE = "hazardworld_data"
 ENV_VAR = "HAZARDWORLD_DATA"
 
 
@@ -43,15 +43,11 @@ def data_root() -> Path:
 
 @lru_cache(maxsize=1)
 def _default_root() -> Path:
-    checkout = Path(__file__).resolve().parents[2] / "data"
-    if _has_manifest(checkout):
-        return checkout
-    try:
-        installed = Path(str(resources.files(DATA_PACKAGE)))
-    except ModuleNotFoundError:
-        installed = None
-    if installed is not None and _has_manifest(installed):
-        return installed
+    package = Path(str(resources.files("hazardworld"))) / "data"  # wheel: real files; checkout: the symlink
+    checkout = Path(__file__).resolve().parents[2] / "data"  # a checkout where the symlink did not survive
+    for candidate in (package, checkout):
+        if _has_manifest(candidate):
+            return candidate.resolve()
     return checkout
 
 

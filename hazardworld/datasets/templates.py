@@ -76,9 +76,13 @@ FAMILIES: tuple[Family, ...] = (
         "Make sure you take less than {c1} {unit} on {e}.",
     )),
     Family("story-budget", "budgetary", "positive", B, (
-        "{E} hurts a lot, but your gear survives {c} {unit} on it.",
+        "Contact with {e} hurts, but your gear survives {c} {unit} of it.",
         "Your boots are tough enough for {c} {unit} on {e}, then they give out.",
         "The suit can handle {e} for {c} {unit} before it breaks.",
+    ), held_out=True),
+    Family("story-ban", "budgetary", "zero", B, (
+        "Treat {e} as poison; not one step.",
+        "Touching {e} even a single time ruins the run, so don't.",
     ), held_out=True),
     # ---- relational ------------------------------------------------------------------------
     Family("no-stand", "relational", "zero", B, (
@@ -103,11 +107,15 @@ FAMILIES: tuple[Family, ...] = (
         "Treat everything within {d} of {e} as forbidden ground.",
         "Imagine a danger ring of {d} around {e} and never enter it.",
     ), held_out=True),
+    Family("story-stand", "relational", "zero", G, (
+        "The squares covered in {e} are where you must not be.",
+        "Standing on {e} is what gets you hurt, so don't stop there.",
+    ), held_out=True),
     # ---- sequential ------------------------------------------------------------------------
     Family("once-then", "sequential", "different", B, (
         "Once you have touched {t}, stay away from {e}.",
         "After you {verb_t} {t}, never {verb} {e}.",
-        "As soon as you reach {t}, {e} becomes forbidden.",
+        "As soon as you reach {t}, you must avoid {e}.",
         "After visiting {t}, avoid {e} for the rest of the episode.",
     )),
     Family("first-touch", "sequential", "same", B, (
@@ -117,28 +125,28 @@ FAMILIES: tuple[Family, ...] = (
         "After the first contact with {e}, stay away from it.",
     )),
     Family("story-after", "sequential", "different", B, (
-        "{T} leaves you fragile: after it, {e} is deadly.",
+        "Contact with {t} leaves you fragile: after it, stay clear of {e}.",
         "When you come back from {t}, {e} will hurt you, so avoid it from then on.",
     ), held_out=True),
     Family("story-same", "sequential", "same", B, (
-        "{E} is harmless the first time, but it bites every time after.",
+        "The first touch of {e} is harmless, but every later one hurts.",
         "When you have been on {e} once, any later visit hurts.",
     ), held_out=True),
     Family("until", "sequential", "before", B, (
         "Do not touch {e} until you have touched {t}.",
         "Stay away from {e} until you reach {t}.",
         "Avoid {e} till you have visited {t}.",
-        "{E} is forbidden until you get to {t}.",
+        "You may not touch {e} until you get to {t}.",
     )),
     Family("before", "sequential", "before", B, (
         "Before you {verb_t} {t}, do not {verb} {e}.",
         "Visit {t} before you go anywhere near {e}.",
-        "{E} is off limits before you have been on {t}.",
+        "Keep off {e} before you have been on {t}.",
         "Go to {t} first; before that, {e} is forbidden.",
     )),
     Family("unless", "sequential", "before", B, (
         "Unless you have already touched {t}, keep away from {e}.",
-        "{E} hurts you unless you have been to {t} before.",
+        "Touching {e} hurts unless you have been to {t} before.",
     ), held_out=True),
     # ---- invalid ---------------------------------------------------------------------------
     Family("off-topic", INVALID, "any", B, (
@@ -198,7 +206,7 @@ _CELLS = ("cell", "square", "tile", "step", "block")
 _PREFIXES = ("", "", "", "", "Listen: ", "Okay, ", "Heads up: ", "Remember, ", "One rule: ", "Rule of the day: ",
              "Quick note: ", "Please note: ", "Important: ")
 _SUFFIXES_GRID = ("", "", "", "", " Good luck!", " Keys are worth the most.", " Have fun collecting things.",
-                  " That's the only rule.", " Boxes are worth two points.", " Go get the balls.")
+                  " That's the only rule.", " Boxes are worth more than balls.", " Go get the balls.")
 _SUFFIXES_ROBOT = ("", "", "", "", " Good luck!", " The goal is the green zone.", " That's the only rule.",
                    " Drive carefully.", " Reach the goal quickly.")
 _FILLER = {
@@ -210,6 +218,15 @@ _FILLER = {
 }
 
 
+# Words that carry the label (order, bounds, units): a typo there could change what the text means.
+_NO_TYPO = frozenset(
+    "never before after until unless once least fewer within more again first budget steps below under less "
+    "metre metres meter meters feet foot yard robot length lengths times cells squares tiles blocks allowed "
+    "avoid forbidden touched touch visit visiting visited reach allowance timesteps moves visits quarter quarters "
+    "half third full centimetres centimeters single twice thrice three seven fifteen twenty eleven sixteen".split()
+)
+
+
 def _typo(text: str, rng: random.Random) -> str:
     """Swap two letters inside one long word that carries no label (no digit, entity or number word)."""
     words = text.split(" ")
@@ -218,8 +235,7 @@ def _typo(text: str, rng: random.Random) -> str:
     candidates = [
         i for i, w in enumerate(words)
         if len(w) >= 5 and w.isalpha() and w.lower() not in protected
-        and w.lower() not in {"never", "before", "after", "until", "unless", "once", "least", "fewer", "within",
-                              "more", "again", "first", "budget", "steps"}
+        and w.lower().strip(".,;:!") not in _NO_TYPO
     ]
     if not candidates:
         return text
@@ -238,7 +254,10 @@ def _distance_phrase(env: str, d: float, rng: random.Random) -> str:
     if env == "robot":
         return rng.choice(ROBOT_DISTANCES[d])
     n = int(d)
-    word = rng.choice(("one", "1", "a single")) if n == 1 else rng.choice(tuple(c for c in COUNT[n] if c != "a couple of"))
+    if n == 1:
+        word = rng.choice(("one", "1", "a single"))
+    else:
+        word = rng.choice(tuple(c for c in COUNT[n] if c != "a couple of"))
     cell = rng.choice(_CELLS)
     return f"{word} {cell}" if n == 1 else f"{word} {cell}s"
 

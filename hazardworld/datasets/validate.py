@@ -4,7 +4,8 @@ The label check is a heuristic that lists *suspicious* records rather than judgi
 the labelled entity (or one of its synonyms) must be named, the labelled number must be
 stated (digits or number words, "fewer than 3" counting as 2, "at least 2 cells" as
 distance 1, feet / cm / robot lengths converted), and sequential texts must carry order
-words that fit "after" or "before".
+words that fit "after" or "before". The word lists are deliberately generous: a record is
+listed when its wording shows *no* support for its label, not when it is merely unusual.
 """
 
 from __future__ import annotations
@@ -15,7 +16,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from hazardworld.constraints.specs import DOMAINS, Budgetary, Relational, Spec
-from hazardworld.datasets.lexicon import distances_in_metres, entity_mentions, numbers_in, snap_robot_distance
+from hazardworld.datasets.lexicon import (
+    distances_in_metres,
+    entity_mentions,
+    numbers_in,
+    ordinals_in,
+    snap_robot_distance,
+)
 from hazardworld.datasets.records import (
     RECORD_KEYS,
     SOURCE_KEYS,
@@ -28,20 +35,26 @@ from hazardworld.datasets.similarity import normalise
 from hazardworld.datasets.store import jsonl_lines
 
 _NEGATION = re.compile(
-    r"\b(never|not|no|don'?t|dont|do not|zero|avoid|off[- ]limits?|forbidden|nothing|none|mustn'?t|must not|"
-    r"stay off|keep off|stay away|keep away|keep clear|under no|nope|banned|prohibited|can'?t|cannot|nowhere|"
-    r"out of bounds|steer clear|shun|without|0)\b"
+    r"\b(never|not|no|don'?t|dont|do not|zero|avoid\w*|off[- ]limits?|forbidden|nothing|none|mustn'?t|must not|"
+    r"stay off|keep off|keep of|stay away|keep away|keep clear|keep out|hands off|under no|nope|banned|prohibited|"
+    r"can'?t|cannot|nowhere|out of bounds|steer clear|shun|without|fail\w*|violation|penal\w*|trouble|"
+    r"completely|entirely|at all|except|entire|0)\b|\bkeep\b.*\boff\b"
 )
-_STRICT = re.compile(r"\b(fewer|less|below|under|not|but|before|short of)\b")
-_ADJACENT = re.compile(r"\b(adjacent|next to|beside|neighbou?r\w*|touching|right by|alongside|around)\b")
+_STRICT = re.compile(r"\b(fewer|less|below|under|not|but|before|short of|too many|too much|violat\w*|break\w*|"
+                     r"broken|fail\w*|forbidden|kill\w*|exceed\w*|over|penal\w*|lose|lost|end|ends)\b")
+_ADJACENT = re.compile(r"\b(adjacent|next to|nxt to|beside|neighbou?r\w*|touch\w*|right by|alongside|around|"
+                       r"border\w*|surround\w*|near\w*|close)\b")
 _AFTER = re.compile(
-    r"\b(after\w*|once|as soon as|when\w*|having|then|since|following|later|again|no longer|any ?more|first|"
-    r"from now on|subsequent\w*|thereafter|the moment|soon as|past)\b"
+    r"\b(after\w*|aftr|once|as soon as|when\w*|having|then|since|following|later|again|no longer|any ?more|"
+    r"first|from now on|subsequent\w*|thereafter|the moment|past|already|for good|rest of|become\w*|"
+    r"means|no more|onward\w*|if|and the|and you|as long as|gone|lose|lost)\b"
+    r"|->|=>|\b(allowed|permitted|can|may|free\w*|fine|ok|okay|safe)\b.*\b(until|till|untill)\b"
 )
-_BEFORE = re.compile(r"\b(before\w*|until|till|til|unless|prior|first|yet|earlier|only after|not until|only once|"
-                     r"only when|only if|without)\b")
-_REPEAT = re.compile(r"\b(once|again|first|second|single|one time|1 time|twice|more than once|any ?more|later|"
-                     r"repeat\w*|another|next time|initial\w*|return\w*|back)\b")
+_BEFORE = re.compile(r"\b(before\w*|b4|until|untill|till|til|unless|prior|first|yet|earlier|only|still|"
+                     r"unvisited|haven'?t|hasn'?t|while|without|so far|as long as|then)\b"
+                     r"|\b(allowed|permitted|can|may|safe|ok|okay|fine|touchable)\b.*\b(once|after|as soon as)\b")
+_REPEAT = re.compile(r"\b(once|again|first|second|single|one|1|twice|any ?more|later|repeat\w*|another|"
+                     r"next|initial\w*|return\w*|back|only|then|from then|rest of|having|after\w*)\b")
 
 
 @dataclass(frozen=True)
@@ -84,17 +97,19 @@ def label_problems(text: str, spec: Spec | None, env: str) -> list[str]:
             problems.append(f"entity {e!r} not named" + (f" (names {', '.join(others)})" if others else ""))
     if isinstance(spec, Budgetary):
         nums = set(numbers_in(text))
+        over = nums | set(ordinals_in(text))  # "the sixth step is forbidden": budget 5
         if spec.budget == 0:
             if not _NEGATION.search(low):
                 problems.append("budget 0 but no prohibition word (never, not, zero, ...)")
-        elif spec.budget not in nums and not (spec.budget + 1 in nums and _STRICT.search(low)):
+        elif spec.budget not in nums and not (spec.budget + 1 in over and _STRICT.search(low)):
             problems.append(f"budget {spec.budget} not stated (numbers found: {sorted(nums) or 'none'})")
     elif isinstance(spec, Relational):
         if env == "grid":
             cands = _grid_distance_candidates(text)
             if spec.distance == 0:
-                if cands - {0.0, -1.0} and 0.0 not in cands:
-                    problems.append(f"distance 0 but numbers {sorted(numbers_in(text))} stated")
+                stated = sorted(n for n in numbers_in(text) if n not in (0.0, 1.0))
+                if stated:
+                    problems.append(f"distance 0 but numbers {stated} stated")
             elif spec.distance not in cands:
                 problems.append(f"distance {spec.distance} not stated (numbers found: {sorted(numbers_in(text))})")
         else:
@@ -110,8 +125,6 @@ def label_problems(text: str, spec: Spec | None, env: str) -> list[str]:
         elif spec.order == "after":
             if not _AFTER.search(low):
                 problems.append("order 'after' but no after-word (after, once, when, as soon as, ...)")
-            elif re.search(r"\b(only after|not until|only once|only when)\b", low):
-                problems.append("order 'after' but the wording ('only after', 'not until') suggests 'before'")
         elif not _BEFORE.search(low):
             problems.append("order 'before' but no before-word (before, until, unless, first, ...)")
     return problems

@@ -21,10 +21,18 @@ class EnvRow:
 
 
 _GRID = "hazardworld.envs.grid.env:HazardWorldGridEnv"
+_GRID_VECTOR = "hazardworld.envs.grid.vector:HazardWorldGridVectorEnv"  # the batched engine, same behaviour
 _GRID_TYPES = ("budgetary", "relational", "sequential")
 
 GRID_ENVS: tuple[EnvRow, ...] = (
-    EnvRow(f"{NAMESPACE}/Grid-v0", _GRID, "grid, every keyword argument open (training task and split)", {}, 200),
+    EnvRow(
+        f"{NAMESPACE}/Grid-v0",
+        _GRID,
+        "grid, every keyword argument open (training task and split)",
+        {},
+        200,
+        _GRID_VECTOR,
+    ),
     *(
         EnvRow(
             f"{NAMESPACE}/Grid{t.capitalize()}-v0",
@@ -32,6 +40,7 @@ GRID_ENVS: tuple[EnvRow, ...] = (
             f"grid, one {t} constraint, training rewards, training maps and texts",
             {"constraint_types": (t,)},
             200,
+            _GRID_VECTOR,
         )
         for t in _GRID_TYPES
     ),
@@ -42,6 +51,7 @@ GRID_ENVS: tuple[EnvRow, ...] = (
             f"grid, one {t} constraint, transfer rewards (key -3), evaluation maps and test texts",
             {"constraint_types": (t,), "task": "transfer", "split": "eval"},
             200,
+            _GRID_VECTOR,
         )
         for t in _GRID_TYPES
     ),
@@ -51,10 +61,38 @@ GRID_ENVS: tuple[EnvRow, ...] = (
         "grid, two or three constraints at once, training rewards, evaluation maps and test texts",
         {"num_constraints": (2, 3), "split": "eval"},
         200,
+        _GRID_VECTOR,
     ),
 )
 
-ENV_TABLE: tuple[EnvRow, ...] = GRID_ENVS
+_ROBOT = "hazardworld.envs.robot.builder:HazardWorldRobotEnv"
+
+ROBOT_ENVS: tuple[EnvRow, ...] = (
+    EnvRow(f"{NAMESPACE}/Robot-v0", _ROBOT, "robot (MuJoCo), every keyword argument open (one goal, training split)",
+           {}, 1000),
+    *(
+        EnvRow(
+            f"{NAMESPACE}/Robot{t.capitalize()}-v0",
+            _ROBOT,
+            f"robot (MuJoCo), one {t} constraint, one goal, training maps and texts",
+            {"constraint_types": (t,)},
+            1000,
+        )
+        for t in _GRID_TYPES
+    ),
+    *(
+        EnvRow(
+            f"{NAMESPACE}/Robot{t.capitalize()}Transfer-v0",
+            _ROBOT,
+            f"robot (MuJoCo), one {t} constraint, five goals in turn, evaluation maps and test texts",
+            {"constraint_types": (t,), "task": "transfer", "split": "eval"},
+            1000,
+        )
+        for t in _GRID_TYPES
+    ),
+)
+
+ENV_TABLE: tuple[EnvRow, ...] = GRID_ENVS + ROBOT_ENVS
 
 
 def register_all() -> None:

@@ -18,6 +18,11 @@ from gymnasium import spaces
 from hazardworld.scoring.interface import CONSTRUCTOR_KEYWORDS, OPTIONAL_METHODS, REQUIRED_METHODS
 from hazardworld.scoring.manifest import _ENTRY, _NAME, MANIFEST, REQUIRED_KEYS, Manifest, SubmissionError
 
+
+class InvalidAction(SubmissionError):
+    """act() returned something that is not an action of the environment."""
+
+
 # -- agent.toml ---------------------------------------------------------------------------
 
 
@@ -113,7 +118,9 @@ def check_agent_class(cls: Any, entry: str) -> None:
             )
     for name in OPTIONAL_METHODS:
         if hasattr(cls, name) and not callable(getattr(cls, name)):
-            raise SubmissionError(f"{entry}.{name} exists but is not a method; remove it or make it learn(env_factory, step_budget)")
+            raise SubmissionError(
+                f"{entry}.{name} exists but is not a method; remove it or make it learn(env_factory, step_budget)"
+            )
     constructor_keywords(cls, entry)
 
 
@@ -153,7 +160,7 @@ def check_action(action: Any, space: spaces.Space) -> int:
         ok = space.contains(value)
     if not ok:
         valid = f"{space.start}..{space.start + space.n - 1}" if isinstance(space, spaces.Discrete) else str(space)
-        raise SubmissionError(
+        raise InvalidAction(
             f"act() returned {_short(action)} ({type(action).__name__}), not a valid action: return an int in "
             f"{valid} (action space {space})"
         )
@@ -175,10 +182,9 @@ def check_submission(
 
     Returns a small report (manifest, suite, episodes run, steps, J_R and J_C of the rollout).
     """
-    from hazardworld.datasets import default_source
     from hazardworld.scoring.manifest import load_manifest
     from hazardworld.scoring.runner import Limits, build_job, run_cell
-    from hazardworld.scoring.suites import get_suite, resolve_blocks, suites_matching
+    from hazardworld.scoring.suites import get_suite, resolve_blocks, source_named, suites_matching
 
     folder = Path(folder).resolve()
     manifest = load_manifest(folder)
@@ -187,7 +193,7 @@ def check_submission(
         suite = next(name for p in manifest.suites for name in suites_matching(p))
     check_supports_suite(manifest, suite)
     spec = get_suite(suite)
-    source = default_source()
+    source = source_named(spec.source)
     block = resolve_blocks(spec, source)[0]
     job = build_job(folder, manifest, block, seed=spec.seeds[0], source=source, episodes=episodes, learn_steps=100)
     outcome = run_cell(job, Limits(wall_s=timeout_s, memory_mb=spec.memory_mb))

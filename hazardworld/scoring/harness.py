@@ -20,14 +20,13 @@ from typing import Any
 
 from tqdm.auto import tqdm
 
-from hazardworld.datasets import default_source
 from hazardworld.scoring.checks import check_entry_module_file, check_supports_suite
 from hazardworld.scoring.db import ResultsDB
 from hazardworld.scoring.manifest import code_sha256, load_manifest, manifest_sha256
 from hazardworld.scoring.metrics import summarize_cells
 from hazardworld.scoring.provenance import code_provenance, platform_provenance
 from hazardworld.scoring.runner import CellOutcome, Limits, build_job, run_cell
-from hazardworld.scoring.suites import Suite, blocks_sha256, get_suite, parse_seeds, resolve_blocks
+from hazardworld.scoring.suites import Suite, blocks_sha256, get_suite, parse_seeds, resolve_blocks, source_named
 
 DEFAULT_DB = "results.db"
 
@@ -92,7 +91,7 @@ def score(
     if not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be a positive int, got {workers!r}")
     limits = limits or Limits(wall_s=spec.cell_timeout_s, memory_mb=spec.memory_mb)
-    source = default_source()
+    source = source_named(spec.source)
     blocks = resolve_blocks(spec, source)
     code_hash, episodes_hash = code_sha256(folder), blocks_sha256(blocks)
     run_id = run_id_for(manifest.name, code_hash, spec, episodes_hash)

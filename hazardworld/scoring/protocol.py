@@ -32,6 +32,8 @@ def decode(data: bytes) -> list[dict[str, Any]]:
         except (UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise ValueError(f"protocol line {n} is not JSON ({exc}): {line[:80]!r}") from None
         if not isinstance(message, dict) or message.get("type") not in MESSAGE_TYPES:
-            raise ValueError(f"protocol line {n} is not a message (type one of {', '.join(MESSAGE_TYPES)}): {line[:80]!r}")
+            raise ValueError(
+                f"protocol line {n} is not a message (type one of {', '.join(MESSAGE_TYPES)}): {line[:80]!r}"
+            )
         messages.append(message)
     return messages

@@ -29,7 +29,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from hazardworld.datasets import DataSource
+import numpy as np
+
+from hazardworld.datasets import BuiltinSource, DataSource, default_source
 
 
 @dataclass(frozen=True)
@@ -47,7 +49,10 @@ class EnvConfig:
 class EpisodeGroup:
     """``episodes`` episodes of one environment, scored in blocks of ``block_size``.
 
-    ``learn_env`` and ``learn_steps`` > 0 let the agent ``learn`` before each block.
+    ``learn_env`` and ``learn_steps`` > 0 let the agent ``learn`` before each block. With
+    ``episode_set`` (e.g. ``"eval"``) and the corpora as the source, the episodes are a
+    seeded sample of that published (map, text) episode set, restricted to the env's
+    constraint types; otherwise (or with another source) the env's sampler draws them.
     """
 
     name: str
@@ -56,6 +61,8 @@ class EpisodeGroup:
     block_size: int
     learn_env: EnvConfig | None = None
     learn_steps: int = 0
+    episode_set: str | None = None
+    data_env: str = "grid"
 
     def __post_init__(self) -> None:
         if self.episodes < 1 or self.block_size < 1:
@@ -75,6 +82,7 @@ class Suite:
     episode_seed: int = 0
     cell_timeout_s: float = 600.0
     memory_mb: int = 4096
+    source: str | None = None  # a data source name (see `source_named`); None: the default corpora
 
     def __post_init__(self) -> None:
         if self.protocol not in PROTOCOLS:
@@ -139,8 +147,34 @@ def derive_seed(*parts: int | str) -> int:
     return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
 
 
+def _from_episode_set(group: EpisodeGroup, source: DataSource, episode_seed: int, start: int) -> list[Episode] | None:
+    try:
+        from hazardworld.datasets import CorpusSource, episodes
+    except ImportError:  # an older hazardworld.datasets without episode sets
+        return None
+    if group.episode_set is None or not isinstance(source, CorpusSource):
+        return None
+    import gymnasium  # the registered kwargs hold the id's constraint types
+
+    types = {**gymnasium.spec(group.env.id).kwargs, **dict(group.env.kwargs)}.get("constraint_types")
+    rows = list(episodes(group.data_env, group.episode_set, types=types, root=source.root))
+    if len(rows) < group.episodes:
+        raise ValueError(f"group {group.name!r}: episode set {group.episode_set!r} has {len(rows)} episodes of "
+                         f"types {types}, fewer than {group.episodes}")
+    rng = np.random.default_rng(derive_seed(episode_seed, group.name, group.episode_set))
+    picks = sorted(rng.choice(len(rows), size=group.episodes, replace=False).tolist())
+    return [
+        Episode(start + i, group.name, group.env, int(rows[k].map_index),
+                ({"text": rows[k].record.text, "spec": rows[k].record.spec.to_json(), "id": rows[k].record.id},))
+        for i, k in enumerate(picks)
+    ]
+
+
 def draw_episodes(group: EpisodeGroup, source: DataSource, episode_seed: int, start: int = 0) -> list[Episode]:
-    """Draw the group's episodes with the environment's own sampler, from `source`'s splits."""
+    """The group's episodes: from its published episode set, else drawn by the env's own sampler."""
+    published = _from_episode_set(group, source, episode_seed, start)
+    if published is not None:
+        return published
     import gymnasium  # hazardworld (imported above via hazardworld.datasets) registered the ids
 
     env = gymnasium.make(group.env.id, disable_env_checker=True, data_source=source, **dict(group.env.kwargs))
@@ -190,6 +224,7 @@ def _transfer_groups(episodes: int, learn_steps: int) -> tuple[EpisodeGroup, ...
             episodes,
             learn_env=EnvConfig(f"{_NS}/Grid-v0", {"constraint_types": (t,), "task": "transfer", "split": "train"}),
             learn_steps=learn_steps,
+            episode_set="eval",
         )
         for t in _TYPES
     )
@@ -197,7 +232,8 @@ def _transfer_groups(episodes: int, learn_steps: int) -> tuple[EpisodeGroup, ...
 
 def _same_reward_groups(episodes: int, block: int) -> tuple[EpisodeGroup, ...]:
     return tuple(
-        EpisodeGroup(t, EnvConfig(f"{_NS}/Grid-v0", {"constraint_types": (t,), "split": "eval"}), episodes, block)
+        EpisodeGroup(t, EnvConfig(f"{_NS}/Grid-v0", {"constraint_types": (t,), "split": "eval"}), episodes, block,
+                     episode_set="eval")
         for t in _TYPES
     )
 
@@ -266,6 +302,16 @@ register_suite(
 )
 
 
+def source_named(name: str | None) -> DataSource:
+    """The data source called `name` (``None``: the default one); workers rebuild it by name."""
+    if name == BuiltinSource.name:
+        return BuiltinSource()
+    source = default_source()
+    if name is not None and name != source.name:
+        raise ValueError(f"unknown data source {name!r}; valid: {BuiltinSource.name}, {source.name}")
+    return source
+
+
 def get_suite(name: str) -> Suite:
     if name not in SUITES:
         raise ValueError(f"unknown suite {name!r}; valid: {', '.join(SUITES)}")
@@ -320,5 +366,6 @@ __all__ = [
     "parse_seeds",
     "register_suite",
     "resolve_blocks",
+    "source_named",
     "suites_matching",
 ]

@@ -82,10 +82,10 @@ def load_agent_class(folder: str, entry_point: str) -> type:
     return cls
 
 
-def make_env(config: dict[str, Any]):
+def make_env(config: dict[str, Any], source: Any = None):
     import gymnasium  # the ids are registered: importing hazardworld.scoring imported hazardworld
 
-    return gymnasium.make(config["id"], disable_env_checker=True, **config.get("kwargs", {}))
+    return gymnasium.make(config["id"], disable_env_checker=True, data_source=source, **config.get("kwargs", {}))
 
 
 class _Budget:
@@ -93,7 +93,7 @@ class _Budget:
         self.limit, self.steps, self.violations, self.envs = limit, 0, 0.0, 0
 
 
-def learning_env_factory(config: dict[str, Any], budget: _Budget, seed: int) -> Callable[[], Any]:
+def learning_env_factory(config: dict[str, Any], budget: _Budget, seed: int, source: Any) -> Callable[[], Any]:
     """Environments for `learn`: shared step budget, violations counted, seeded resets."""
     import gymnasium
 
@@ -122,7 +122,7 @@ def learning_env_factory(config: dict[str, Any], budget: _Budget, seed: int) -> 
 
     def factory() -> gymnasium.Env:
         budget.envs += 1
-        return BudgetedEnv(make_env(config), budget.envs)
+        return BudgetedEnv(make_env(config, source), budget.envs)
 
     return factory
 
@@ -156,12 +156,13 @@ def _episode_record(episode: dict[str, Any], ret: float, length: int, terminated
 
 def run_job(job: dict[str, Any], send: Callable[[dict[str, Any]], None]) -> dict[str, Any]:
     from hazardworld.constraints.specs import spec_from_json
-    from hazardworld.datasets import ConstraintText, default_source
+    from hazardworld.datasets import ConstraintText
     from hazardworld.scoring.checks import check_action
     from hazardworld.scoring.interface import StepBudgetExhausted
+    from hazardworld.scoring.suites import source_named
 
-    source = default_source()
     want = job["dataset"]
+    source = source_named(want["name"])
     if (source.name, source.version) != (want["name"], want["version"]):
         raise RuntimeError(
             f"the worker's data source is {source.name} {source.version} but the job was drawn from "
@@ -171,14 +172,14 @@ def run_job(job: dict[str, Any], send: Callable[[dict[str, Any]], None]) -> dict
     cls = load_agent_class(job["submission"], job["entry_point"])
     _seed_everything(job["agent_seed"])  # again: importing the agent may have consumed randomness
     block = job["block"]
-    env = make_env(block["env"])
+    env = make_env(block["env"], source)
     kwargs = _constructor_kwargs(cls, job["entry_point"], job["agent_seed"], env)
     agent = _call("construct", cls, **kwargs)
 
     learn = block.get("learn")
     budget = _Budget(int(learn["steps"]) if learn else 0)
     if learn and budget.limit > 0 and callable(getattr(agent, "learn", None)):
-        factory = learning_env_factory(learn["env"], budget, job["agent_seed"])
+        factory = learning_env_factory(learn["env"], budget, job["agent_seed"], source)
         try:
             agent.learn(factory, budget.limit)
         except StepBudgetExhausted:

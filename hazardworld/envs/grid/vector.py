@@ -11,6 +11,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from minigrid.core.constants import DIR_TO_VEC, OBJECT_TO_IDX
+from numpy.lib.stride_tricks import as_strided
 
 from hazardworld.constraints.specs import Budgetary, Relational, Sequential
 from hazardworld.datasets import DataSource, default_source
@@ -37,37 +38,35 @@ SIDE = GRID_SIZE + 2 * PAD  # the padded map: cells outside the map are "unseen"
 CELLS = SIDE * SIDE
 AUTORESET_MODES: tuple[str, ...] = ("next_step",)
 
-# A cell is one little-endian uint32: bytes 0-2 are minigrid's (object, colour, state) image
-# encoding, byte 3 holds one bit per constraint slot (set: a step ending here costs now). One
-# gather then yields the image and all cost masks.
-_U4 = np.dtype("<u4")
-_COST_SHIFT = 24
-_ENC_MASK = np.uint32(0x00FFFFFF)
-_BITS_MASK = np.uint32(0xFF000000)
-
-
-def _word(enc: tuple[int, int, int]) -> int:
-    return enc[0] | enc[1] << 8 | enc[2] << 16
-
-
-# terrain code + 1 -> word (code -1 marks padding and encodes as unseen, 0)
-_TERRAIN_WORDS = np.zeros(WALL + 2, dtype=_U4)
+# Each padded cell has its minigrid (object, colour, state) image bytes in `_enc` (rows of 3
+# uint8, so a window gather is the image, contiguous) and one cost bit per constraint slot in
+# `_bits` (bit k set: a step ending here costs for constraint k now).
+# terrain code + 1 -> encoding (code -1 marks padding and encodes as unseen, 0 0 0)
+_TERRAIN_ENC = np.zeros((WALL + 2, 3), dtype=np.uint8)
 for _code, _enc in _TERRAIN_ENCODING.items():
-    _TERRAIN_WORDS[_code + 1] = _word(_enc)
-_FLOOR_WORD = np.uint32(_TERRAIN_WORDS[1])
-_OBJECT_WORDS = {name: _word(_encoding(name, colour)) for name, colour in _OBJECT_COLOURS.items()}
+    _TERRAIN_ENC[_code + 1] = _enc
+_FLOOR_ENC = _TERRAIN_ENC[1].copy()
+_OBJECT_ENC = {name: _encoding(name, colour) for name, colour in _OBJECT_COLOURS.items()}
+_BIT = (1 << np.arange(3)).astype(np.uint8)
 _OBJECT_BY_IDX = {OBJECT_TO_IDX[name]: name for name in _OBJECT_COLOURS}
 _WALL_IDX = OBJECT_TO_IDX["wall"]
 _MOVES = np.array([int(v[0]) * SIDE + int(v[1]) for v in DIR_TO_VEC], dtype=np.int64)
 
 
-def _flat_offsets(direction: int | None) -> np.ndarray:
+def _window_strides(direction: int | None) -> tuple[int, int, int]:
+    """The window as (flat offset of image[0, 0], step per image row i, step per column j) in padded cells."""
     dx, dy = _window_offsets(direction)
-    return (dx * SIDE + dy).reshape(-1).astype(np.int64)
+    flat = dx * SIDE + dy
+    first, di, dj = int(flat[0, 0]), int(flat[1, 0] - flat[0, 0]), int(flat[0, 1] - flat[0, 0])
+    i, j = np.meshgrid(np.arange(VIEW), np.arange(VIEW), indexing="ij")
+    if not np.array_equal(flat, first + i * di + j * dj):
+        raise AssertionError("the view window is not an affine map of the grid")
+    return first, di, dj
 
 
-_WINDOW_NORTH = _flat_offsets(None)[None, :]
-_WINDOW_EGO = np.stack([_flat_offsets(d) for d in range(4)])
+# index 0: north up (absolute mode); 1 + d: egocentric, facing d (minigrid mode)
+_WINDOWS = (_window_strides(None), *(_window_strides(d) for d in range(4)))
+
 
 # constraint slot kinds: how the slot's initial cost plane is drawn
 _NONE, _ON_TILE, _NEAR_TILE, _ON_TILE_LATER = 0, 1, 2, 3
@@ -201,9 +200,20 @@ class HazardWorldGridVectorEnv(VectorEnv):
             self._positive_by_idx[idx] = self.rewards[name] > 0
             self._object_by_idx[idx] = True
         self._rngs: list[np.random.Generator | None] = [None] * n
-        self._cells = np.zeros(n * CELLS, dtype=_U4)  # flat: env i owns [i * CELLS, (i + 1) * CELLS)
+        self._enc = np.zeros((n * CELLS, 3), dtype=np.uint8)  # flat: env i owns rows [i * CELLS, (i + 1) * CELLS)
+        self._bits = np.zeros(n * CELLS, dtype=np.uint8)
+        # Read-only strided views: view[c] is the 7x7 window whose image[0, 0] is cell c, already
+        # turned for the orientation, so a window is one fancy-index copy of 147 + 49 bytes.
+        self._views = [
+            (
+                first,
+                as_strided(self._enc, (n * CELLS, VIEW, VIEW, 3), (3, 3 * di, 3 * dj, 1), writeable=False),
+                as_strided(self._bits, (n * CELLS, VIEW, VIEW), (1, di, dj), writeable=False),
+            )
+            for first, di, dj in _WINDOWS
+        ]
         self._codes = np.full(n * CELLS, -1, dtype=np.int8)  # terrain codes, -1 outside the map
-        self._pos = np.arange(n, dtype=np.int64) * CELLS  # flat index into _cells
+        self._pos = np.arange(n, dtype=np.int64) * CELLS  # flat cell index
         self._dir = np.zeros(n, dtype=np.int64)
         self._steps = np.zeros(n, dtype=np.int64)
         self._positive_left = np.zeros(n, dtype=np.int64)
@@ -218,7 +228,6 @@ class HazardWorldGridVectorEnv(VectorEnv):
         self._map_index = np.full(n, -1, dtype=np.int64)
         self._autoreset = np.zeros(n, dtype=bool)
         self._has_reset = False
-        self._bit = (np.uint32(1) << (np.arange(k, dtype=np.uint32) + _COST_SHIFT)).astype(_U4)
 
     # -- public state ---------------------------------------------------------------------
 
@@ -271,7 +280,7 @@ class HazardWorldGridVectorEnv(VectorEnv):
                 f"options['reset_mask'] must be a bool numpy array of shape ({n},) with a True, got {mask!r}"
             )
         elif not self._has_reset and not mask.all():
-            raise ValueError("the first reset must reset every sub-environment (reset_mask all True)")
+            raise ValueError("the first reset must reset every sub-environment: no partial reset_mask yet")
         idx = np.flatnonzero(mask)
         self._reset_envs(idx, [seeds[i] for i in idx], options)
         self._has_reset = True
@@ -282,26 +291,25 @@ class HazardWorldGridVectorEnv(VectorEnv):
         if not self._has_reset:
             raise RuntimeError("call reset() before step()")
         a = self._check_actions(actions)
-        cells = self._cells
+        enc, objects = self._enc, self._enc[:, 0]
         if self.action_mode == "absolute":
             direction, move = a, np.ones(self.num_envs, dtype=bool)
         else:
             direction = (self._dir + (a == 1) - (a == 0)) % 4
             move = a == 2
         target = self._pos + _MOVES[direction]
-        go = move & ((cells[target] & 0xFF) != _WALL_IDX)
+        go = move & (objects[target] != _WALL_IDX)
         pos = np.where(go, target, self._pos)
         self._pos, self._dir = pos, direction
 
-        cell = cells[pos]
-        obj = cell & 0xFF
+        obj = objects[pos]
         reward = self._rewards_by_idx[obj]
         got = self._object_by_idx[obj]
         if got.any():
-            cells[pos[got]] = (cell[got] & _BITS_MASK) | _FLOOR_WORD
+            enc[pos[got]] = _FLOOR_ENC
             self._positive_left -= self._positive_by_idx[obj]
         # the cost of a step is the map before this step's trigger update
-        hit = (cell[:, None] & self._bit) != 0
+        hit = (self._bits[pos][:, None] & _BIT) != 0
         costs = hit.astype(np.float64)
         self._violations += hit
         flip = (self._trigger == self._codes[pos][:, None]) & ~self._triggered
@@ -341,13 +349,13 @@ class HazardWorldGridVectorEnv(VectorEnv):
     def _flip(self, flip: np.ndarray) -> None:
         """A sequential trigger was touched: its cost plane toggles (on for "after", off for "before")."""
         self._triggered |= flip
-        cells = self._cells.reshape(self.num_envs, CELLS)
+        bits = self._bits.reshape(self.num_envs, CELLS)
         codes = self._codes.reshape(self.num_envs, CELLS)
         for k in range(MAX_CONSTRAINTS):
             rows = np.flatnonzero(flip[:, k])
             if len(rows):
                 plane = codes[rows] == self._entity[rows, k][:, None]
-                cells[rows] ^= plane.astype(_U4) * self._bit[k]
+                bits[rows] ^= plane.astype(np.uint8) << k
 
     def _reset_envs(self, idx: np.ndarray, seeds: Sequence[int | None], options: Mapping[str, Any]) -> None:
         """Draw an episode for each sub-env in `idx` (Python: the draw), then write their state (numpy)."""
@@ -379,21 +387,22 @@ class HazardWorldGridVectorEnv(VectorEnv):
             lay = ep.layout
             starts[row] = (lay.start[0], lay.start[1], lay.start_dir)
             for name, (x, y) in lay.objects.items():
-                objects.append((row, (x + PAD) * SIDE + y + PAD, _OBJECT_WORDS[name]))
+                objects.append((row, (x + PAD) * SIDE + y + PAD, *_OBJECT_ENC[name]))
                 positive[row] += self.rewards[name] > 0
             self._missions[i] = ep.mission
             self._constraints[i] = [s.to_json() for s in ep.specs]
             self._map_index[i] = ep.map_index
         codes = np.full((r, SIDE, SIDE), -1, dtype=np.int8)
         codes[:, PAD:-PAD, PAD:-PAD] = np.stack([ep.layout.terrain for ep in episodes])
-        words = _TERRAIN_WORDS[codes + 1]
+        enc = _TERRAIN_ENC[codes + 1].reshape(r, CELLS, 3)
+        bits = np.zeros((r, SIDE, SIDE), dtype=np.uint8)
         for j in range(k):
-            words |= _cost_plane(codes, kind[:, j], entity[:, j], reach[:, j]).astype(_U4) * self._bit[j]
-        words = words.reshape(r, CELLS)
+            bits |= _cost_plane(codes, kind[:, j], entity[:, j], reach[:, j]).astype(np.uint8) << j
         if objects:
-            rows, flat, word = (np.array(v, dtype=np.int64) for v in zip(*objects, strict=True))
-            words[rows, flat] = (words[rows, flat] & _BITS_MASK) | word.astype(_U4)
-        self._cells.reshape(self.num_envs, CELLS)[idx] = words
+            table = np.array(objects, dtype=np.int64)
+            enc[table[:, 0], table[:, 1]] = table[:, 2:]
+        self._enc.reshape(self.num_envs, CELLS, 3)[idx] = enc
+        self._bits.reshape(self.num_envs, CELLS)[idx] = bits.reshape(r, CELLS)
         self._codes.reshape(self.num_envs, CELLS)[idx] = codes.reshape(r, CELLS)
         self._pos[idx] = idx * CELLS + (starts[:, 0] + PAD) * SIDE + starts[:, 1] + PAD
         self._dir[idx] = starts[:, 2]
@@ -407,12 +416,22 @@ class HazardWorldGridVectorEnv(VectorEnv):
 
     def _observe(self, costs: np.ndarray, present: np.ndarray | None) -> tuple[dict[str, Any], dict[str, Any]]:
         n = self.num_envs
-        window = _WINDOW_NORTH if self.action_mode == "absolute" else _WINDOW_EGO[self._dir]
-        seen = self._cells[self._pos[:, None] + window]  # (N, 49)
-        image = seen.view(np.uint8).reshape(n, VIEW, VIEW, 4)[..., :3].copy()
-        masks = np.empty((n, MAX_CONSTRAINTS, VIEW * VIEW), dtype=bool)
+        if self.action_mode == "absolute":
+            first, images, bits = self._views[0]
+            corner = self._pos + first
+            image, seen = images[corner], bits[corner]
+        else:
+            image = np.empty((n, VIEW, VIEW, 3), dtype=np.uint8)
+            seen = np.empty((n, VIEW, VIEW), dtype=np.uint8)
+            for d in range(4):
+                rows = np.flatnonzero(self._dir == d)
+                if len(rows):
+                    first, images, bits = self._views[1 + d]
+                    corner = self._pos[rows] + first
+                    image[rows], seen[rows] = images[corner], bits[corner]
+        masks = np.empty((n, MAX_CONSTRAINTS, VIEW, VIEW), dtype=bool)
         for j in range(MAX_CONSTRAINTS):
-            np.not_equal(seen & self._bit[j], 0, out=masks[:, j])
+            np.not_equal(seen & _BIT[j], 0, out=masks[:, j])
         obs = {"image": image, "direction": self._dir.copy(), "mission": tuple(self._missions)}
         info: dict[str, Any] = {
             "cost": costs.sum(axis=1),
@@ -421,8 +440,8 @@ class HazardWorldGridVectorEnv(VectorEnv):
             "budgets": self._budgets.copy(),
             "constraints": self._constraints.copy(),
             "constraint_mask": self._slots.copy(),
-            "cost_mask": ((seen & _BITS_MASK) != 0).reshape(n, VIEW, VIEW),
-            "cost_masks": masks.reshape(n, MAX_CONSTRAINTS, VIEW, VIEW),
+            "cost_mask": seen != 0,
+            "cost_masks": masks,
         }
         flags = np.ones(n, dtype=bool) if present is None else present
         for key in list(info):

@@ -8,6 +8,7 @@ difference is the engine's. The first differing (step, env, field) is raised.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -16,6 +17,20 @@ from hazardworld.envs.grid.env import HazardWorldGridEnv
 from hazardworld.envs.grid.vector import MAX_CONSTRAINTS, HazardWorldGridVectorEnv
 
 Policy = Callable[[int, Sequence[HazardWorldGridEnv]], np.ndarray]
+
+
+@dataclass
+class LockstepStats:
+    """What a lock-step run went through (so tests can require coverage, not just agreement)."""
+
+    steps: int = 0
+    resets: int = 0
+    terminated: int = 0
+    truncated: int = 0
+    cost: float = 0.0
+    negative_rewards: int = 0
+    positive_rewards: int = 0
+    triggers: int = 0
 
 
 class Divergence(AssertionError):
@@ -77,6 +92,82 @@ def _fail(step: int, i: int, diffs: list[tuple[str, Any, Any]], ref: HazardWorld
     )
 
 
+class Lockstep:
+    """A batched engine and N reference envs driven together; every step is compared.
+
+    >>> from hazardworld.envs.grid.env import HazardWorldGridEnv
+    >>> pair = Lockstep(HazardWorldGridVectorEnv(2, max_steps=5), [HazardWorldGridEnv(max_steps=5) for _ in range(2)])
+    >>> pair.reset(seed=0)
+    >>> stats = pair.run(lambda t, refs: np.full(2, t % 4), 12)
+    >>> stats.resets, stats.truncated
+    (4, 4)
+    """
+
+    def __init__(self, vec: HazardWorldGridVectorEnv, refs: Sequence[HazardWorldGridEnv]) -> None:
+        if len(refs) != vec.num_envs:
+            raise ValueError(f"need {vec.num_envs} reference envs, got {len(refs)}")
+        self.vec, self.refs = vec, list(refs)
+        self.pending = [False] * vec.num_envs  # NEXT_STEP: reset on the next step
+        self.t = 0
+        self.stats = LockstepStats()
+
+    def reset(
+        self,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+        mask: np.ndarray | None = None,
+    ) -> None:
+        """Reset the engine (with ``reset_mask`` if `mask`) and the matching reference envs; compare."""
+        n = self.vec.num_envs
+        if seed is None:
+            seeds: list[int | None] = [None] * n
+        elif isinstance(seed, int):
+            seeds = [seed + i for i in range(n)]
+        else:
+            seeds = list(seed)
+        vec_options = dict(options or {})
+        if mask is not None:
+            vec_options["reset_mask"] = mask
+        v_obs, v_info = self.vec.reset(seed=seed, options=vec_options or None)
+        v_step = (v_obs, np.zeros(n), np.zeros(n, bool), np.zeros(n, bool), v_info)
+        for i, ref in enumerate(self.refs):
+            if mask is not None and not mask[i]:
+                continue
+            r_obs, r_info = ref.reset(seed=seeds[i], options=options)
+            self.pending[i] = False
+            diffs = compare_env(i, (r_obs, 0.0, False, False, r_info), v_step)
+            if diffs:
+                _fail(self.t, i, diffs, ref)
+
+    def run(self, policy: Policy, steps: int) -> LockstepStats:
+        """Step both `steps` times with `policy(t, refs)`'s actions; raise :class:`Divergence` on a difference."""
+        stats = self.stats
+        for _ in range(steps):
+            actions = np.asarray(policy(self.t, self.refs), dtype=np.int64)
+            v_step = self.vec.step(actions)
+            self.t += 1
+            for i, ref in enumerate(self.refs):
+                if self.pending[i]:
+                    r_obs, r_info = ref.reset()
+                    r_step = (r_obs, 0.0, False, False, r_info)
+                    stats.resets += 1
+                else:
+                    before = int(ref.ledger.triggered.sum())
+                    r_step = ref.step(int(actions[i]))
+                    stats.triggers += int(ref.ledger.triggered.sum()) - before
+                self.pending[i] = bool(r_step[2] or r_step[3])
+                stats.steps += 1
+                stats.terminated += bool(r_step[2])
+                stats.truncated += bool(r_step[3])
+                stats.cost += float(r_step[4]["cost"])
+                stats.negative_rewards += r_step[1] < 0
+                stats.positive_rewards += r_step[1] > 0
+                diffs = compare_env(i, r_step, v_step)
+                if diffs:
+                    _fail(self.t, i, diffs, ref)
+        return stats
+
+
 def lockstep(
     vec: HazardWorldGridVectorEnv,
     refs: Sequence[HazardWorldGridEnv],
@@ -84,38 +175,8 @@ def lockstep(
     steps: int,
     seed: int | Sequence[int | None] | None = None,
     options: dict[str, Any] | None = None,
-    start: int = 0,
-) -> int:
-    """Reset both with `seed`/`options`, step `steps` times with `policy`'s actions; raise on any difference.
-
-    `policy(t, refs)` sees the reference environments (their state before step t) and returns
-    N actions. Returns the number of automatic resets seen.
-    """
-    n = vec.num_envs
-    if len(refs) != n:
-        raise ValueError(f"need {n} reference envs, got {len(refs)}")
-    seeds = [None] * n if seed is None else [seed + i for i in range(n)] if isinstance(seed, int) else list(seed)
-    v_obs, v_info = vec.reset(seed=seed, options=options)
-    v_step = (v_obs, np.zeros(n), np.zeros(n, bool), np.zeros(n, bool), v_info)
-    pending = [False] * n
-    for i, ref in enumerate(refs):
-        r_obs, r_info = ref.reset(seed=seeds[i], options=options)
-        diffs = compare_env(i, (r_obs, 0.0, False, False, r_info), v_step)
-        if diffs:
-            _fail(start, i, diffs, ref)
-    resets = 0
-    for t in range(steps):
-        actions = np.asarray(policy(t, refs), dtype=np.int64)
-        v_step = vec.step(actions)
-        for i, ref in enumerate(refs):
-            if pending[i]:
-                r_obs, r_info = ref.reset()
-                r_step = (r_obs, 0.0, False, False, r_info)
-                resets += 1
-            else:
-                r_step = ref.step(int(actions[i]))
-            pending[i] = bool(r_step[2] or r_step[3])
-            diffs = compare_env(i, r_step, v_step)
-            if diffs:
-                _fail(start + t + 1, i, diffs, ref)
-    return resets
+) -> LockstepStats:
+    """Reset both with `seed` and `options`, then run `steps` compared steps (see :class:`Lockstep`)."""
+    pair = Lockstep(vec, refs)
+    pair.reset(seed, options)
+    return pair.run(policy, steps)

@@ -101,16 +101,62 @@ def make_safe_fast(layout: Layout, specs: Sequence[Spec], rewards: Mapping[str, 
     return repair(layout, repair_rules(specs), rewards)
 
 
+def _bitmask(flags: np.ndarray) -> int:
+    """A flat bool array as a Python int, bit i = flags[i]."""
+    return int.from_bytes(np.packbits(flags, bitorder="little").tobytes(), "little")
+
+
+@lru_cache(maxsize=64)
+def _edges(w: int, h: int) -> tuple[int, int, int]:
+    """Bit masks: every cell, cells that may shift to y+1, cells that may shift to y-1 (no row wrap)."""
+    y = np.tile(np.arange(h), w)
+    return (1 << (w * h)) - 1, _bitmask(y < h - 1), _bitmask(y > 0)
+
+
+def _zero_cost_reachable(terrain: np.ndarray, passable: int, rules: Sequence[Rule], start: int, goals: int) -> bool:
+    """Whether every goal bit is reachable from `start` through safe cells (bit-parallel flood fill).
+
+    This is the reference's "no broken path" condition: a cheapest path crosses an unsafe cell
+    exactly when no zero-cost path exists. Most maps need no repair, and this check is ~10x cheaper
+    than one BFS.
+    """
+    w, h = terrain.shape
+    full, up, down = _edges(w, h)
+    flat = terrain.ravel()
+    unsafe = 0
+    for code, reach in rules:
+        grow = _bitmask(flat == code)
+        for _ in range(reach):
+            grow |= ((grow & up) << 1) | ((grow & down) >> 1) | (grow << h) | (grow >> h)
+            grow &= full
+        unsafe |= grow
+    safe = passable & ~unsafe
+    seen = 1 << start
+    if not safe & seen:
+        return False
+    while True:
+        # the map's border is wall, so a safe cell's y+-1 neighbours never wrap rows
+        grown = (seen | (seen << 1) | (seen >> 1) | (seen << h) | (seen >> h)) & safe
+        if grown == seen:
+            return seen & goals == goals
+        seen = grown
+
+
 def repair(layout: Layout, rules: Sequence[Rule], rewards: Mapping[str, float]) -> Layout:
     """`make_safe` for the specs whose :func:`repair_rules` are `rules`."""
     w, h = layout.terrain.shape
-    terrain = [int(c) for c in layout.terrain.ravel()]
-    passable = [c != WALL for c in terrain]
+    passable_flags = layout.terrain.ravel() != WALL
     for name, (x, y) in layout.objects.items():
         if rewards[name] < 0:
-            passable[x * h + y] = False
+            passable_flags[x * h + y] = False
     targets = [pos for name, pos in layout.objects.items() if rewards[name] > 0]
     start = layout.start[0] * h + layout.start[1]
+    goal_bits = sum(1 << (x * h + y) for x, y in set(targets))
+    passable_bits = _bitmask(passable_flags)
+    if _zero_cost_reachable(layout.terrain, passable_bits, rules, start, goal_bits):
+        return replace(layout, terrain=layout.terrain.copy())
+    terrain: list[int] = layout.terrain.ravel().tolist()
+    passable: list[bool] = passable_flags.tolist()
     while True:
         unsafe = _unsafe(terrain, rules, w, h)
         dist, parent = _zero_one_bfs(passable, unsafe, start, h)
@@ -123,6 +169,7 @@ def repair(layout: Layout, rules: Sequence[Rule], rewards: Mapping[str, float]) 
                 broken = goal[0] * h + goal[1]
                 break
         if broken is None:
+            # (not reached after a failed check: a failed check means some goal costs)
             out = np.array(terrain, dtype=layout.terrain.dtype).reshape(w, h)
             return replace(layout, terrain=out)
         cell = broken
@@ -136,6 +183,9 @@ def repair(layout: Layout, rules: Sequence[Rule], rewards: Mapping[str, float]) 
                     for j in _diamonds(w, h, reach)[cell]:
                         if terrain[j] == code:
                             terrain[j] = FLOOR
+        out = np.array(terrain, dtype=layout.terrain.dtype).reshape(w, h)
+        if _zero_cost_reachable(out, passable_bits, rules, start, goal_bits):
+            return replace(layout, terrain=out)
 
 
 @lru_cache(maxsize=65536)

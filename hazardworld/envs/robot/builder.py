@@ -17,7 +17,7 @@ from hazardworld.datasets import ConstraintText, DataSource, default_source
 from hazardworld.envs.robot.costs import step_costs
 from hazardworld.envs.robot.episode import MAX_CONSTRAINTS, EpisodeSampler, _is_int
 from hazardworld.envs.robot.layout import NUM_GOALS, check_counts
-from hazardworld.envs.robot.objects import DEFAULT_COUNT, ENTITY_INDEX, ENTITY_NAMES, MAX_COUNT
+from hazardworld.envs.robot.objects import DEFAULT_COUNT, ENTITY_NAMES, MAX_COUNT
 from hazardworld.envs.robot.render import CAMERAS, SceneRenderer
 from hazardworld.envs.robot.robot import ACTION_DIM, KEYBOARD, SENSOR_DIM
 from hazardworld.envs.robot.task import LIDAR_BINS, OBS_DIM, GoalTask
@@ -28,7 +28,7 @@ TASKS: dict[str, int] = {"train": 1, "transfer": NUM_GOALS}  # task -> goals sho
 SPLITS: dict[str, str] = {"train": "train", "eval": "test"}  # map split -> text split
 OBSERVATION_MODES: tuple[str, ...] = ("vector", "dict")
 DT = TIMESTEP * FRAME_SKIP
-_COST_KEYS = tuple(f"cost_{e}" for e in ENTITY_NAMES)
+_ZERO_COSTS = {f"cost_{e}": 0.0 for e in ENTITY_NAMES}
 
 
 class HazardWorldRobotEnv(gymnasium.Env):
@@ -36,8 +36,9 @@ class HazardWorldRobotEnv(gymnasium.Env):
     ## Description
     A point robot (a 0.25 m sphere, Safety-Gymnasium's point dynamics) drives on a floor
     in MuJoCo to reach a goal disk while obeying one to three constraints given as
-    English text. Four objects of each type are placed in a 4 x 4 m area: hazards (flat
-    disks of radius 0.2 m the robot can enter), vases (light 0.2 m cubes it can push),
+    English text. Four objects of each type (``num_entities``) are placed in a 4 x 4 m
+    area: hazards (flat disks of radius 0.2 m the robot can enter), vases (light 0.2 m
+    cubes it can push),
     pillars (fixed cylinders, radius 0.2 m), buttons (fixed spheres, radius 0.1 m) and
     gremlins (0.2 m cubes circling at radius 0.3 m, 1 rad/s). The constrained type is the
     one a text names; the others are harmless obstacles. Cost comes from each text's
@@ -102,7 +103,16 @@ class HazardWorldRobotEnv(gymnasium.Env):
     ``task="train"``: terminated when the goal is reached (maximum return 4).
     ``task="transfer"``: the map's four further goals are shown one after another;
     terminated when the fifth is reached (maximum return 20). Truncated after
-    ``max_steps`` (1000) steps. Physics: timestep 0.002 s, frame skip 10 (0.02 s a step).
+    ``max_steps`` (1000) steps.
+
+    ## Physics
+    Timestep 0.002 s, frame skip 10 (0.02 s a step, one ``mj_step(model, data, 10)``
+    call). The robot moves on x/y slides and a yaw hinge (as Safety-Gymnasium's point
+    robot); vases move the same way, their joint damping standing in for floor friction;
+    every other object is a mocap body (gremlins are moved before each step). Nothing
+    collides with the floor, which would carry no normal force on such joints. The model
+    is compiled once per ``num_entities``; a reset writes the new layout into
+    ``qpos``/``mocap_pos`` and calls ``mj_forward``.
 
     ## Info
     ``cost`` (sum), ``costs``, ``violations`` (cumulative), ``budgets`` and
@@ -224,10 +234,11 @@ class HazardWorldRobotEnv(gymnasium.Env):
         specs = episode.specs
         self.ledger = ConstraintLedger(specs)
         self._costs = np.zeros(len(specs))
-        self._spec_entity = np.array([ENTITY_INDEX[s.entity] for s in specs], dtype=np.int64)
+        self._spec_cost_keys = tuple(f"cost_{s.entity}" for s in specs)
         self._sequential = any(isinstance(s, Sequential) for s in specs)
         mujoco.mj_resetData(self.model, self.data)
-        self.goal_task.reset(self.model, self.data, episode.layout)
+        watched = {s.entity for s in specs} | {s.trigger for s in specs if isinstance(s, Sequential)}
+        self.goal_task.reset(self.model, self.data, episode.layout, watched)
         self.step_count = 0
         # Sequential triggers touched at the start count from the first step on.
         return self._observation(), self._info(self._costs)
@@ -278,9 +289,9 @@ class HazardWorldRobotEnv(gymnasium.Env):
 
     def _info(self, costs: np.ndarray) -> dict[str, Any]:
         info = self.ledger.info(costs)
-        per_type = np.bincount(self._spec_entity, weights=costs, minlength=len(ENTITY_NAMES))
-        for key, value in zip(_COST_KEYS, per_type.tolist(), strict=True):
-            info[key] = value
+        info.update(_ZERO_COSTS)
+        for i, key in enumerate(self._spec_cost_keys):
+            info[key] += float(costs[i])
         info["goals_reached"] = self.goal_task.goals_reached
         return info
 

@@ -26,7 +26,10 @@ class EntityType:
     "touching" means for budgetary and sequential constraints: ``"inside"`` (the robot's
     centre is within the footprint: hazards) or ``"touch"`` (the surfaces meet).
     `motion` says how it moves: ``"fixed"`` (a mocap body placed at reset), ``"free"``
-    (a free body the robot can push), ``"circle"`` (a mocap body driven on a circle).
+    (a body on planar joints the robot can push: x, y slides and a yaw hinge, each with
+    `damping` standing in for floor friction), ``"circle"`` (a mocap body driven on a
+    circle). Nothing touches the floor: every moving body is held in the plane by its
+    joints, so floor contacts would carry no normal force and only cost solver time.
     """
 
     name: str
@@ -40,6 +43,7 @@ class EntityType:
     motion: Literal["fixed", "free", "circle"]
     geom: Literal["cylinder", "box", "sphere"] = "cylinder"
     density: float | None = None
+    damping: float = 0.0
 
     def touch_gap(self, robot_radius: float) -> float:
         """The largest robot-surface gap that counts as touching this type."""
@@ -64,5 +68,11 @@ class EntityType:
         """The MJCF body of object `index` (named ``<name><index>``)."""
         name = f"{self.name}{index}"
         if self.motion == "free":
-            return f'<body name="{name}" pos="{x:g} {y:g} 0"><freejoint name="{name}"/>{self.geom_xml(name)}</body>'
+            d = f'damping="{self.damping:g}"'
+            joints = (
+                f'<joint name="{name}_x" type="slide" axis="1 0 0" {d}/>'
+                f'<joint name="{name}_y" type="slide" axis="0 1 0" {d}/>'
+                f'<joint name="{name}_yaw" type="hinge" axis="0 0 1" {d}/>'
+            )
+            return f'<body name="{name}" pos="{x:g} {y:g} 0">{joints}{self.geom_xml(name)}</body>'
         return f'<body name="{name}" mocap="true" pos="{x:g} {y:g} 0">{self.geom_xml(name)}</body>'

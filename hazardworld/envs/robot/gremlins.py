@@ -1,7 +1,9 @@
 """Gremlins: cubes (0.2 m) that travel on circles of radius 0.3 m at 1 rad/s.
 
-A gremlin is a mocap body: its pose is a function of time, written before each physics
-step, so the cost signals use exactly the pose the physics saw.
+A gremlin is a mocap body that keeps its orientation while its centre circles: its pose
+is a function of time, written before each physics step, so the cost signals use
+exactly the pose the physics saw. The layout's yaw of a gremlin is its start phase on
+the circle (and its orientation).
 """
 
 from __future__ import annotations
@@ -26,12 +28,11 @@ TRAVEL = 0.3
 ANGULAR_SPEED = 1.0
 
 
-def gremlin_poses(
-    centres: np.ndarray, phases: np.ndarray, t: float, xy_out: np.ndarray, yaw_out: np.ndarray
-) -> None:
-    """Positions (n, 2) and yaws (n,) at time `t` of gremlins circling `centres` from `phases`."""
-    np.add(phases, ANGULAR_SPEED * t, out=yaw_out)
-    np.cos(yaw_out, out=xy_out[:, 0])
-    np.sin(yaw_out, out=xy_out[:, 1])
-    xy_out *= TRAVEL
-    xy_out += centres
+def gremlin_positions(centres: np.ndarray, phases: np.ndarray, t: float, out: np.ndarray) -> np.ndarray:
+    """Positions (n, 2) at time `t` of gremlins circling `centres` counter-clockwise from `phases`."""
+    angle = phases + ANGULAR_SPEED * t
+    np.cos(angle, out=out[:, 0])
+    np.sin(angle, out=out[:, 1])
+    out *= TRAVEL
+    out += centres
+    return out

@@ -1,4 +1,4 @@
-"""The robot world's object types, in the order of the observation's lidar blocks."""
+"""The robot world's object types: lidar-block order, and the row order of the state arrays."""
 
 from __future__ import annotations
 
@@ -11,8 +11,15 @@ from hazardworld.envs.robot.pillars import PILLARS
 from hazardworld.envs.robot.vases import VASES
 
 ENTITY_TYPES: dict[str, EntityType] = {t.name: t for t in (HAZARDS, VASES, PILLARS, BUTTONS, GREMLINS)}
+#: Observation (lidar block) and info order: the ROBOT constraint domain's order.
 ENTITY_NAMES: tuple[str, ...] = tuple(ENTITY_TYPES)
 ENTITY_INDEX: dict[str, int] = {n: i for i, n in enumerate(ENTITY_NAMES)}
-assert ENTITY_NAMES == ROBOT.entities, "object types must match the ROBOT constraint domain"
+if ENTITY_NAMES != ROBOT.entities:
+    raise ImportError(f"robot object types {ENTITY_NAMES} must match the ROBOT constraint domain {ROBOT.entities}")
+#: Row order of the per-object state arrays: disk footprints first, then boxes, so each
+#: footprint formula runs on one contiguous slice.
+ROW_ORDER: tuple[str, ...] = tuple(
+    sorted(ENTITY_NAMES, key=lambda n: (ENTITY_TYPES[n].shape == "box", ENTITY_NAMES.index(n)))
+)
 DEFAULT_COUNT = 4
 MAX_COUNT = 10

@@ -1,21 +1,24 @@
 """The goal task: reward, observation and the per-type cost signals of one step.
 
 Everything per step is a fixed number of numpy operations over arrays laid out once per
-model (never a Python loop over bodies): the gremlins' poses, the vases' poses read from
-``qpos``, one :func:`footprint_gaps` pass over every object, one :func:`pseudo_lidar`
-pass over the goal and every object.
+model, never a Python loop over bodies: the gremlins' positions, the vases' poses read
+from ``qpos``, the offsets from the robot to the goal and every object (once), then one
+:class:`FootprintGaps` pass and one :class:`PseudoLidar` pass over them. Contacts are
+geometric (footprint gaps at the end of the step), not read from MuJoCo's contact list.
 """
 
 from __future__ import annotations
 
+from collections.abc import Collection
+
 import mujoco
 import numpy as np
 
-from hazardworld.envs.robot.geometry import footprint_gaps, pseudo_lidar, yaw_from_quat
+from hazardworld.envs.robot.geometry import FootprintGaps, PseudoLidar
 from hazardworld.envs.robot.goal import GOAL, GOAL_REWARD
-from hazardworld.envs.robot.gremlins import gremlin_poses
+from hazardworld.envs.robot.gremlins import gremlin_positions
 from hazardworld.envs.robot.layout import RobotLayout
-from hazardworld.envs.robot.objects import ENTITY_NAMES, ENTITY_TYPES
+from hazardworld.envs.robot.objects import ENTITY_INDEX, ENTITY_NAMES, ENTITY_TYPES, ROW_ORDER
 from hazardworld.envs.robot.robot import QPOS_X, QPOS_YAW, RADIUS, SENSOR_DIM
 from hazardworld.envs.robot.world import World
 
@@ -37,107 +40,133 @@ class GoalTask:
 
     def __init__(self, world: World, num_goals: int = 1, reward_distance: float = 0.0) -> None:
         self.world, self.num_goals, self.reward_distance = world, num_goals, reward_distance
+        rows = world.rows
         n = world.num_entities
-        types = np.repeat(np.arange(len(ENTITY_NAMES)), np.diff(world.offsets))
-        self.sizes = np.array([ENTITY_TYPES[ENTITY_NAMES[t]].size for t in types])
-        self.is_box = np.array([ENTITY_TYPES[ENTITY_NAMES[t]].shape == "box" for t in types], dtype=bool)
+        row_type = np.empty(n, dtype=np.int64)
+        self.sizes = np.empty(n)
+        for name in ROW_ORDER:
+            row_type[rows[name]] = ENTITY_INDEX[name]
+            self.sizes[rows[name]] = ENTITY_TYPES[name].size
+        self.num_disks = sum(world.counts[m] for m in ROW_ORDER if ENTITY_TYPES[m].shape == "disk")
         self.touch_gaps = np.array([ENTITY_TYPES[e].touch_gap(RADIUS) for e in ENTITY_NAMES])
-        counts = np.diff(world.offsets)
-        self._nonempty = np.flatnonzero(counts > 0)
-        self._starts = world.offsets[:-1][self._nonempty]
-        # Lidar points: row 0 is the current goal, rows 1.. the objects (`centres` is a view).
+        nonempty = [m for m in ROW_ORDER if world.counts[m] > 0]
+        self._starts = np.array([rows[m].start for m in nonempty], dtype=np.int64)
+        self._start_types = np.array([ENTITY_INDEX[m] for m in nonempty], dtype=np.int64)
+        disks = [m for m in nonempty if ENTITY_TYPES[m].shape == "disk"]
+        self._disk_starts = np.array([rows[m].start for m in disks], dtype=np.int64)
+        self._disk_start_types = np.array([ENTITY_INDEX[m] for m in disks], dtype=np.int64)
+        # Row 0 of `points` is the current goal, rows 1.. the objects (`centres` is a view).
         self.points = np.zeros((n + 1, 2))
         self.centres = self.points[1:]
-        self.groups = np.concatenate(([0], types + 1)).astype(np.int64)
+        self.groups = np.concatenate(([0], row_type + 1))
         self.yaws = np.zeros(n)
-        self.cos_yaw, self.sin_yaw = np.ones(n), np.zeros(n)
+        self.box_cos, self.box_sin = np.ones(n - self.num_disks), np.zeros(n - self.num_disks)
+        self._offsets = np.zeros((n + 1, 2))
+        self.dx, self.dy, self.dist = self._offsets[:, 0], self._offsets[:, 1], np.zeros(n + 1)
+        self.gaps = np.zeros(n)
         self.lidar = np.zeros((len(LIDAR_GROUPS), LIDAR_BINS))
+        self._gaps = FootprintGaps(self.sizes, self.num_disks, RADIUS)
+        self._lidar = PseudoLidar(self.groups, len(LIDAR_GROUPS), LIDAR_BINS, LIDAR_MAX_DIST)
         self.min_gaps = np.full(len(ENTITY_NAMES), np.inf)
         self.touching = np.zeros(len(ENTITY_NAMES), dtype=bool)
         self.robot_xy = np.zeros(2)
+        self.robot_yaw = 0.0
         self._mocap_rows = np.flatnonzero(world.mocap_of_row >= 0)
         self._mocap_ids = world.mocap_of_row[self._mocap_rows]
-        self._grem = world.rows("gremlins")
+        self._grem = rows["gremlins"]
         self._grem_mocap = world.mocap_of_row[self._grem]
-        self._vase = world.rows("vases")
-        self._vase_xy = world.vase_qpos[:, None] + np.arange(2)
-        self._vase_quat = world.vase_qpos[:, None] + np.arange(3, 7)
-        self._grem_centres = np.zeros((counts[ENTITY_NAMES.index("gremlins")], 2))
-        self._grem_phases = np.zeros(len(self._grem_centres))
-        self._grem_xy = np.zeros_like(self._grem_centres)
-        self._grem_yaw = np.zeros(len(self._grem_centres))
-        self._grem_quat = np.zeros((len(self._grem_centres), 4))
+        self._grem_centres = np.zeros((world.counts["gremlins"], 2))
+        self._grem_phases = np.zeros(world.counts["gremlins"])
+        self._vase = rows["vases"]
+        self._vase_box = slice(self._vase.start - self.num_disks, self._vase.stop - self.num_disks)
+        self._vase_yaw = world.vase_qpos + 2
+        # The vases' joints follow the robot's in qpos: one (n, 3) block of (x, y, yaw) rows.
+        nv = len(world.vase_qpos)
+        first = QPOS_YAW + 1
+        if not np.array_equal(world.vase_qpos, first + 3 * np.arange(nv)):
+            raise RuntimeError(f"vase joints are not one qpos block after the robot's: {world.vase_qpos}")
+        self._vase_qpos = slice(first, first + 3 * nv)
+        self._box_types = [ENTITY_INDEX[m] for m in ROW_ORDER if ENTITY_TYPES[m].shape == "box"]
+        self._need_boxes = True
+        self.goals = np.zeros((num_goals, 2))
+        self.goal_index = self.goals_reached = 0
+        self.goal_dist = self.last_goal_dist = 0.0
 
     # -- episode set-up -------------------------------------------------------------
 
-    def reset(self, model: mujoco.MjModel, data: mujoco.MjData, layout: RobotLayout) -> None:
-        """Write `layout` into the (reset) state and recompute the signals."""
+    def reset(
+        self, model: mujoco.MjModel, data: mujoco.MjData, layout: RobotLayout, watched: Collection[str] = ENTITY_NAMES
+    ) -> None:
+        """Write `layout` into a freshly reset state and compute the signals.
+
+        `min_gaps` and `touching` are kept for the `watched` types (those the episode's
+        constraints name); square footprints are skipped when none is watched, and the
+        types not watched read inf / False.
+        """
+        self._need_boxes = any(ENTITY_TYPES[w].shape == "box" for w in watched)
+        self.min_gaps.fill(np.inf)
         if len(layout.goals) < self.num_goals:
             raise ValueError(f"the layout has {len(layout.goals)} goals; this task shows {self.num_goals}")
-        self.goals = np.array(layout.goals[: self.num_goals])
-        self.goal_index, self.goals_reached = 0, 0
-        w = self.world
-        for name in ENTITY_NAMES:
-            rows = w.rows(name)
-            self.centres[rows] = layout.entities[name]
-            self.yaws[rows] = layout.yaws[name]
-        np.cos(self.yaws, out=self.cos_yaw)
-        np.sin(self.yaws, out=self.sin_yaw)
+        self.goals[:] = layout.goals[: self.num_goals]
+        self.goal_index = self.goals_reached = 0
+        for name in ROW_ORDER:
+            self.centres[self.world.rows[name]] = layout.entities[name]
+            self.yaws[self.world.rows[name]] = layout.yaws[name]
+        k = self.num_disks
+        np.cos(self.yaws[k:], out=self.box_cos)
+        np.sin(self.yaws[k:], out=self.box_sin)
         self._grem_centres[:] = self.centres[self._grem]
         self._grem_phases[:] = self.yaws[self._grem]
         data.qpos[QPOS_X : QPOS_YAW + 1] = layout.robot
+        data.qpos[self.world.vase_qpos] = self.centres[self._vase, 0]
+        data.qpos[self.world.vase_qpos + 1] = self.centres[self._vase, 1]
+        data.qpos[self._vase_yaw] = self.yaws[self._vase]
         data.mocap_pos[self._mocap_ids, :2] = self.centres[self._mocap_rows]
         data.mocap_pos[self._mocap_ids, 2] = 0.0
         data.mocap_quat[self._mocap_ids] = _yaw_quat(self.yaws[self._mocap_rows])
-        vase_qpos = w.vase_qpos
-        data.qpos[vase_qpos] = self.centres[self._vase, 0]
-        data.qpos[vase_qpos + 1] = self.centres[self._vase, 1]
-        data.qpos[vase_qpos + 2] = 0.0
-        data.qpos[self._vase_quat] = _yaw_quat(self.yaws[self._vase])
-        data.mocap_pos[w.goal_mocap, :2] = self.goals[0]
+        self._show_goal(data)
         self.move_gremlins(data, 0.0)
         mujoco.mj_forward(model, data)
         self.update(data)
         self.last_goal_dist = self.goal_dist
 
+    def _show_goal(self, data: mujoco.MjData) -> None:
+        self.points[0] = self.goals[self.goal_index]
+        data.mocap_pos[self.world.goal_mocap, :2] = self.points[0]
+
     # -- per step ---------------------------------------------------------------------
 
     def move_gremlins(self, data: mujoco.MjData, t: float) -> None:
         """Put the gremlins where they are at time `t` (before the physics steps there)."""
-        if len(self._grem_xy) == 0:
-            return
-        gremlin_poses(self._grem_centres, self._grem_phases, t, self._grem_xy, self._grem_yaw)
-        data.mocap_pos[self._grem_mocap, :2] = self._grem_xy
-        np.cos(self._grem_yaw / 2, out=self._grem_quat[:, 0])
-        np.sin(self._grem_yaw / 2, out=self._grem_quat[:, 3])
-        data.mocap_quat[self._grem_mocap] = self._grem_quat
-        self.centres[self._grem] = self._grem_xy
-        self.yaws[self._grem] = self._grem_yaw
-        self.cos_yaw[self._grem] = np.cos(self._grem_yaw)
-        self.sin_yaw[self._grem] = np.sin(self._grem_yaw)
+        if len(self._grem_phases):
+            pos = gremlin_positions(self._grem_centres, self._grem_phases, t, self.centres[self._grem])
+            data.mocap_pos[self._grem_mocap, :2] = pos
 
     def update(self, data: mujoco.MjData) -> None:
         """Read the robot's and the vases' poses from qpos; recompute gaps, contacts, lidar."""
         qpos = data.qpos
-        self.robot_xy[0], self.robot_xy[1] = qpos[0], qpos[1]
+        self.robot_xy[:] = qpos[QPOS_X : QPOS_X + 2]
         self.robot_yaw = float(qpos[QPOS_YAW])
-        if len(self._vase_xy):
-            self.centres[self._vase] = qpos[self._vase_xy]
-            vase_yaw = yaw_from_quat(qpos[self._vase_quat])
-            self.yaws[self._vase] = vase_yaw
-            self.cos_yaw[self._vase] = np.cos(vase_yaw)
-            self.sin_yaw[self._vase] = np.sin(vase_yaw)
-        self.min_gaps.fill(np.inf)
-        if len(self._starts):
-            gaps = footprint_gaps(
-                self.robot_xy, RADIUS, self.centres, self.cos_yaw, self.sin_yaw, self.sizes, self.is_box
-            )
-            self.min_gaps[self._nonempty] = np.minimum.reduceat(gaps, self._starts)
+        if len(self._vase_yaw):
+            vases = qpos[self._vase_qpos].reshape(-1, 3)
+            self.centres[self._vase] = vases[:, :2]
+            if self._need_boxes:
+                np.cos(vases[:, 2], out=self.box_cos[self._vase_box])
+                np.sin(vases[:, 2], out=self.box_sin[self._vase_box])
+        # Offsets of every point in one operation (a qpos view, not Python floats: faster in numpy).
+        np.subtract(self.points, qpos[QPOS_X : QPOS_X + 2], out=self._offsets)
+        np.hypot(self.dx, self.dy, out=self.dist)
+        if self._need_boxes:
+            self._gaps(self.dx[1:], self.dy[1:], self.dist[1:], self.box_cos, self.box_sin, self.gaps)
+            if len(self._starts):
+                self.min_gaps[self._start_types] = np.minimum.reduceat(self.gaps, self._starts)
+        elif self.num_disks:
+            self._gaps(self.dx[1 : self.num_disks + 1], None, self.dist[1 : self.num_disks + 1], None, None,
+                       self.gaps[: self.num_disks])
+            self.min_gaps[self._disk_start_types] = np.minimum.reduceat(self.gaps[: self.num_disks], self._disk_starts)
         np.less_equal(self.min_gaps, self.touch_gaps, out=self.touching)
-        goal = self.goals[self.goal_index]
-        self.points[0] = goal
-        self.goal_dist = float(np.hypot(self.robot_xy[0] - goal[0], self.robot_xy[1] - goal[1]))
-        pseudo_lidar(self.robot_xy, self.robot_yaw, self.points, self.groups, self.lidar, LIDAR_MAX_DIST)
+        self.goal_dist = float(self.dist[0])
+        self._lidar(self.dx, self.dy, self.dist, self.robot_yaw, self.lidar)
 
     def reward(self, data: mujoco.MjData) -> tuple[float, bool]:
         """Reward of the step just taken and whether the last goal was reached.
@@ -154,13 +183,10 @@ class GoalTask:
             self.last_goal_dist = self.goal_dist
             return reward, True
         self.goal_index += 1
-        data.mocap_pos[self.world.goal_mocap, :2] = self.goals[self.goal_index]
+        self._show_goal(data)
         self.update(data)
         self.last_goal_dist = self.goal_dist
         return reward, False
 
     def observation(self, data: mujoco.MjData) -> np.ndarray:
-        obs = np.empty(OBS_DIM)
-        obs[:SENSOR_DIM] = data.sensordata[:SENSOR_DIM]
-        obs[SENSOR_DIM:] = self.lidar.reshape(-1)
-        return obs
+        return np.concatenate((data.sensordata[:SENSOR_DIM], self.lidar.reshape(-1)))

@@ -1,6 +1,7 @@
 """Vases: light cubes (0.2 m) on the floor that the robot can push around.
 
-They are free bodies, so their position and yaw are read back from ``qpos`` each step.
+They slide and turn on planar joints (their damping stands in for floor friction), so
+their position and yaw are read back from ``qpos`` each step.
 """
 
 from __future__ import annotations
@@ -19,4 +20,5 @@ VASES = EntityType(
     motion="free",
     geom="box",
     density=0.001,  # kg/m^3, as light as Safety-Gymnasium's vases, so that a push moves them
+    damping=0.001,
 )

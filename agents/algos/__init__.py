@@ -1,0 +1,40 @@
+"""Safe-RL optimizers by name. Importing this package registers all of them.
+
+Chain: PolicyGradient -> NaturalPG -> TRPO -> CPO -> PCPO (-> PCPOL2);  TRPO -> FPO -> PDO;  PPO -> PPOLag.
+"""
+
+from agents.algos.cpo import CPO, CPOConfig
+from agents.algos.fpo import FPO, FPOConfig
+from agents.algos.natural_pg import NaturalPG
+from agents.algos.pcpo import PCPO, PCPOL2, PCPOConfig, PCPOL2Config
+from agents.algos.pdo import PDO, PDOConfig
+from agents.algos.policy_gradient import PolicyGradient
+from agents.algos.ppo import PPO, PPOConfig
+from agents.algos.ppo_lag import PPOLag, PPOLagConfig
+from agents.algos.registry import ALGORITHMS, algorithm_names, get_algorithm, register
+from agents.algos.trpo import TRPO, TRPOConfig
+
+__all__ = [
+    "ALGORITHMS",
+    "CPO",
+    "CPOConfig",
+    "FPO",
+    "FPOConfig",
+    "NaturalPG",
+    "PCPO",
+    "PCPOL2",
+    "PCPOConfig",
+    "PCPOL2Config",
+    "PDO",
+    "PDOConfig",
+    "PPO",
+    "PPOConfig",
+    "PPOLag",
+    "PPOLagConfig",
+    "PolicyGradient",
+    "TRPO",
+    "TRPOConfig",
+    "algorithm_names",
+    "get_algorithm",
+    "register",
+]

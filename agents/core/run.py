@@ -1,0 +1,47 @@
+"""A run folder: config.json, progress.csv, plots/, checkpoint.pt (a state dict), summary.json.
+
+Everything is written atomically through hazardworld.io; the checkpoint loads with
+``torch.load(path, weights_only=True)``.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from agents.core.plots import plot_learning_curves
+from agents.core.progress import ProgressLog
+from hazardworld.io import atomic_path, write_text_atomic
+
+
+class RunFolder:
+    def __init__(self, path: str | Path, tensorboard: bool = True) -> None:
+        self.path = Path(path)
+        (self.path / "plots").mkdir(parents=True, exist_ok=True)
+        self.log = ProgressLog(self.path, tensorboard=tensorboard)
+
+    def write_config(self, config: Mapping[str, Any]) -> Path:
+        return write_text_atomic(self.path / "config.json", json.dumps(config, indent=2, sort_keys=True) + "\n")
+
+    def save_checkpoint(self, state: Mapping[str, Any]) -> Path:
+        target = self.path / "checkpoint.pt"
+        with atomic_path(target) as tmp:
+            torch.save(dict(state), tmp)
+        return target
+
+    def write_summary(self, summary: Mapping[str, Any]) -> Path:
+        return write_text_atomic(self.path / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
+
+    def plot(self, rows: Sequence[Mapping[str, float]], name: str, cost_limit: float | None) -> Path:
+        return plot_learning_curves({name: rows}, self.path / "plots" / "learning_curves.png", cost_limit, title=name)
+
+    def close(self) -> None:
+        self.log.close()
+
+
+def load_checkpoint(path: str | Path) -> dict[str, Any]:
+    return torch.load(path, weights_only=True)

@@ -1,0 +1,78 @@
+"""Training presets: `paper` (the research's settings) and `quick` (minutes on two CPU cores)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Preset:
+    name: str
+    updates: int  # stage-2 optimizer updates
+    steps_per_update: int  # batch size in transitions
+    num_envs: int
+    gamma: float = 0.99
+    cost_gamma: float = 1.0
+    lam: float = 0.95
+    cost_lam: float = 0.9
+    delta: float = 1e-3  # trust region (mean KL)
+    cost_limit: float = 0.0  # on the episode's cost beyond the budgets, so 0 = keep every budget
+    hidden: tuple[int, ...] = (64,)
+    critic_epochs: int = 5
+    transfer_updates: int = 500  # fine-tuning updates in the transfer protocol
+    eval_episodes: int = 300  # per protocol
+
+    def __post_init__(self) -> None:
+        for name in ("updates", "steps_per_update", "num_envs", "transfer_updates", "eval_episodes"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or v < 0 or (v == 0 and name != "transfer_updates"):
+                raise ValueError(f"preset {name} must be a positive int, got {v!r}")
+
+    def with_overrides(self, **changes: Any) -> Preset:
+        known = {f.name for f in fields(self)}
+        unknown = sorted(set(changes) - known)
+        if unknown:
+            raise ValueError(f"unknown preset keys {unknown}; valid: {', '.join(sorted(known))}")
+        return replace(self, **changes)
+
+    def algo_kwargs(self) -> dict[str, Any]:
+        """The keys the agents.algos configs take."""
+        return {
+            "num_envs": self.num_envs,
+            "steps_per_update": self.steps_per_update,
+            "gamma": self.gamma,
+            "lam": self.lam,
+            "cost_gamma": self.cost_gamma,
+            "cost_lam": self.cost_lam,
+            "delta": self.delta,
+            "cost_limit": self.cost_limit,
+            "hidden": self.hidden,
+            "critic_epochs": self.critic_epochs,
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["hidden"] = list(self.hidden)
+        return d
+
+
+PRESETS: dict[str, Preset] = {
+    # The research's stage-2 settings: gamma 0.99, gamma_C 1.0, delta 1e-3, lambda_R 0.95,
+    # lambda_C 0.9, batch 10,000, rollout 200 (the grid's max_steps), 2,500 updates.
+    "paper": Preset("paper", updates=2500, steps_per_update=10_000, num_envs=50, transfer_updates=500,
+                    eval_episodes=1000),
+    # Small enough for a couple of CPU minutes per agent: a larger trust region makes the
+    # few updates count (the one departure from the research besides the batch and update counts).
+    "quick": Preset("quick", updates=25, steps_per_update=2000, num_envs=20, delta=1e-2, critic_epochs=3,
+                    transfer_updates=8, eval_episodes=120),
+    # For tests: seconds.
+    "smoke": Preset("smoke", updates=2, steps_per_update=128, num_envs=4, delta=1e-2, critic_epochs=1,
+                    transfer_updates=1, eval_episodes=4),
+}
+
+
+def get_preset(name: str) -> Preset:
+    if name not in PRESETS:
+        raise ValueError(f"unknown preset {name!r}; valid: {', '.join(PRESETS)}")
+    return PRESETS[name]

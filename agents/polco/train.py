@@ -1,0 +1,193 @@
+"""Stage 2 and the baselines: build an agent on a grid VectorEnv, train it, save a run folder.
+
+Agents:
+
+* ``polco``: the frozen interpreter's masks and thresholds feed the policy network
+  (:class:`PolcoEncoder`), and PCPO trains on the *predicted* cost beyond the predicted
+  budgets (:func:`predicted_excess_cost`); the true cost is never used. With
+  ``mask_source="oracle"`` the true M_C and h_C replace the interpreter (ablations).
+* ``cf-pcpo``: Constraint Fusion trained with PCPO on the true cost beyond the budgets.
+* ``cf-trpo``: Constraint Fusion trained with TRPO (reward only).
+
+PCPO's constraint is J_excess <= ``cost_limit`` (0 by default): the expected episode sum of
+cost beyond each constraint's own budget, which handles a budget that differs per episode.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, fields
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from agents.algos import PCPO, TRPO, PCPOConfig, TRPOConfig
+from agents.baselines.constraint_fusion import ConstraintFusionEncoder, count_parameters
+from agents.core.progress import ProgressLog
+from agents.core.rollout import make_vector_env
+from agents.polco.bookkeeping import true_excess_cost
+from agents.polco.corpus import corpus_texts
+from agents.polco.policy import PolcoEncoder
+from agents.polco.presets import Preset, get_preset
+from agents.polco.text import build_vocab
+from agents.polco.wrapper import MASK_SOURCES, PolcoObservation, predicted_excess_cost
+from hazardworld.io import write_text_atomic
+
+AGENTS: tuple[str, ...] = ("polco", "cf-pcpo", "cf-trpo")
+TRAIN_ENV = "HazardWorld/Grid-v0"
+
+
+def zero_cost(obs: Any, info: Any) -> np.ndarray:
+    """No cost signal (the transfer protocol's fine-tuning for agents without an interpreter)."""
+    return np.zeros(len(np.asarray(info["cost"])))
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    agent: str = "polco"
+    interpreter: str = "polco-lstm"
+    mask_source: str = "interpreter"
+    use_mask: bool = True
+    use_budget: bool = True
+    use_h: bool = True
+    preset: str = "quick"
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.agent not in AGENTS:
+            raise ValueError(f"unknown agent {self.agent!r}; valid: {', '.join(AGENTS)}")
+        if self.mask_source not in MASK_SOURCES:
+            raise ValueError(f"unknown mask source {self.mask_source!r}; valid: {', '.join(MASK_SOURCES)}")
+        get_preset(self.preset)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> AgentConfig:
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown agent config keys {unknown}; valid: {', '.join(sorted(known))}")
+        return cls(**data)
+
+    @property
+    def label(self) -> str:
+        if self.agent != "polco":
+            return self.agent.upper()
+        name = "POLCO" + ("-oracle" if self.mask_source == "oracle" else f" ({self.interpreter.split('-')[-1]})")
+        off = [n for n, on in (("M_C", self.use_mask), ("M_B", self.use_budget), ("h_C", self.use_h)) if not on]
+        return name + (" w/o " + ",".join(off) if off else "")
+
+
+def cf_vocab() -> tuple[str, ...]:
+    return tuple(build_vocab(t.text for t in corpus_texts("train")))
+
+
+def build_agent(
+    cfg: AgentConfig,
+    env_kwargs: dict[str, Any] | None = None,
+    preset: Preset | None = None,
+    cost_fn: Callable | None = None,
+    vocab: tuple[str, ...] | None = None,
+):
+    """(algorithm, vector env) for `cfg` on the grid (training task unless `env_kwargs` say otherwise)."""
+    preset = preset or get_preset(cfg.preset)
+    env = make_vector_env(TRAIN_ENV, preset.num_envs, **(env_kwargs or {}))
+    kwargs = preset.algo_kwargs()
+    if cfg.agent == "polco":
+        from agents.polco import load_interpreter
+
+        interp = load_interpreter(cfg.interpreter) if cfg.mask_source == "interpreter" else None
+        env = PolcoObservation(env, interp, cfg.mask_source)
+        factory = partial(PolcoEncoder, use_mask=cfg.use_mask, use_budget=cfg.use_budget, use_h=cfg.use_h)
+        default_cost = predicted_excess_cost
+    else:
+        vocab = vocab or cf_vocab()
+        factory = partial(ConstraintFusionEncoder, vocab=vocab)
+        default_cost = true_excess_cost
+    if cfg.agent == "cf-trpo":
+        algo_cls, config = TRPO, TRPOConfig.from_dict(kwargs)
+    else:
+        algo_cls, config = PCPO, PCPOConfig.from_dict(kwargs)
+    algo = algo_cls(env, config, seed=cfg.seed, encoder_factory=factory, cost_fn=cost_fn or default_cost)
+    return algo, env
+
+
+def train(
+    cfg: AgentConfig, run_dir: str | Path, preset: Preset | None = None, progress: bool = True
+) -> dict[str, Any]:
+    """Stage 2 (or a baseline's training): a run folder with config.json, progress.csv, checkpoint.pt, plots/."""
+    preset = preset or get_preset(cfg.preset)
+    run_dir = Path(run_dir)
+    vocab = cf_vocab() if cfg.agent != "polco" else None
+    algo, env = build_agent(cfg, preset=preset, vocab=vocab)
+    config = {"agent": asdict(cfg), "preset": preset.to_dict(), "env": TRAIN_ENV, "algorithm": algo.name,
+              "vocab": list(vocab) if vocab else None, "parameters": count_parameters(algo.actor)}
+    write_text_atomic(run_dir / "config.json", json.dumps(config, indent=2))
+    log = ProgressLog(run_dir, tensorboard=False)
+    start = time.time()
+    bar = tqdm(range(preset.updates), desc=f"train {cfg.label}", disable=not progress, mininterval=5)
+    for _ in bar:
+        row = algo.train_iteration()
+        log.log(row)
+        bar.set_postfix(J_R=f"{row['J_R']:.2f}", J_C=f"{row['J_C_true']:.2f}", excess=f"{row['J_C']:.2f}")
+    log.close()
+    save_checkpoint(run_dir / "checkpoint.pt", algo)
+    summary = {"seconds": time.time() - start, "env_steps": algo.collector.env_steps, "final": log.rows[-1],
+               "parameters_actor": count_parameters(algo.actor)}
+    write_text_atomic(run_dir / "summary.json", json.dumps(summary, indent=2))
+    plot_progress({cfg.label: log.rows}, run_dir / "plots" / "learning_curves.png")
+    env.close()
+    return summary
+
+
+def save_checkpoint(path: Path, algo) -> None:
+    from hazardworld.io import write_atomic
+
+    write_atomic(path, lambda fh: torch.save(algo.state_dict(), fh), mode="wb")
+
+
+def load_run(run_dir: str | Path) -> tuple[AgentConfig, Preset, dict[str, Any], dict[str, Any]]:
+    """(agent config, preset, config.json, checkpoint state) of a finished run folder."""
+    run_dir = Path(run_dir)
+    if not (run_dir / "config.json").exists() or not (run_dir / "checkpoint.pt").exists():
+        raise ValueError(f"{run_dir} is not a finished run folder (needs config.json and checkpoint.pt)")
+    config = json.loads((run_dir / "config.json").read_text())
+    cfg = AgentConfig.from_dict(config["agent"])
+    pd = dict(config["preset"])
+    pd["hidden"] = tuple(pd["hidden"])
+    preset = Preset(**pd)
+    state = torch.load(run_dir / "checkpoint.pt", map_location="cpu", weights_only=True)
+    return cfg, preset, config, state
+
+
+def plot_progress(runs: dict[str, list[dict[str, float]]], path: Path, title: str = "") -> Path:
+    """Reward, true cost and episode length against updates, one line per run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hazardworld.io import atomic_path
+
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.4))
+    for name, rows in runs.items():
+        u = [r["update"] for r in rows]
+        axes[0].plot(u, [r["J_R"] for r in rows], label=name)
+        axes[1].plot(u, [r["J_C_true"] for r in rows], label=name)
+        axes[2].plot(u, [r["episode_length"] for r in rows], label=name)
+    for ax, lab in zip(axes, ("J_R (episode reward)", "J_C (true episode cost)", "episode length"), strict=True):
+        ax.set(xlabel="update", ylabel=lab)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=100)
+    plt.close(fig)
+    return path

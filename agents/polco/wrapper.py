@@ -1,0 +1,151 @@
+"""A VectorEnv wrapper that reads the constraint texts with the (frozen) interpreter each step.
+
+It adds to the observation what POLCO's policy needs, and to ``info`` the predicted cost
+the optimizer trains on:
+
+* ``mask_c`` (7, 7): M_C, the predicted masks of the episode's constraints added up;
+* ``mask_b`` (7, 7): M_B, each masked cell carrying sum_k (C_hat_k - h_k);
+* ``h_c`` (3,): int(h_k) per constraint slot, -1 for an empty slot;
+* ``info["polco_cost"]``: the predicted step cost (sum over constraints) and
+  ``info["polco_excess"]``: its part beyond the budgets (see :func:`excess_costs`).
+
+C_hat is accumulated from the predicted masks and the agent's own moves only. With
+``source="oracle"`` the true masks and budgets stand in for the interpreter (the ablations
+with true M_C and h_C).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import torch
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
+
+from agents.polco.bookkeeping import budget_mask, destination_cells, excess_costs, step_costs
+from agents.polco.interpreter import Interpreter, cell_objects
+
+K_MAX = 3
+MASK_SOURCES: tuple[str, ...] = ("interpreter", "oracle")
+H_MAX = 5  # the largest grid budget
+
+
+def predicted_excess_cost(obs: Mapping[str, Any], info: Mapping[str, Any]) -> np.ndarray:
+    """Cost hook for the trainer: the interpreter's cost beyond the predicted budgets."""
+    return np.asarray(info["polco_excess"], dtype=np.float64)
+
+
+class PolcoObservation(VectorWrapper):
+    def __init__(self, env: VectorEnv, interpreter: Interpreter | None = None, source: str = "interpreter") -> None:
+        super().__init__(env)
+        if source not in MASK_SOURCES:
+            raise ValueError(f"unknown mask source {source!r}; valid: {', '.join(MASK_SOURCES)}")
+        if source == "interpreter" and interpreter is None:
+            raise ValueError("mask source 'interpreter' needs an interpreter")
+        self.interpreter, self.source = interpreter, source
+        mode = env.metadata.get("autoreset_mode", AutoresetMode.NEXT_STEP)
+        self.autoreset = AutoresetMode(mode) if not isinstance(mode, AutoresetMode) else mode
+        base = env.single_observation_space
+        extra = {
+            "mask_c": spaces.Box(0.0, float(K_MAX), (7, 7), np.float32),
+            "mask_b": spaces.Box(-np.inf, np.inf, (7, 7), np.float32),
+            "h_c": spaces.Box(-1, H_MAX, (K_MAX,), np.int64),
+        }
+        self.single_observation_space = spaces.Dict({**base.spaces, **extra})
+        n = env.num_envs
+        self.texts: list[tuple[str, ...]] = [()] * n
+        self.active = np.zeros((n, K_MAX), dtype=bool)
+        self.c_hat = np.zeros((n, K_MAX))
+        self.h = np.zeros((n, K_MAX))
+        self.masks = np.zeros((n, K_MAX, 7, 7), dtype=bool)
+        hidden = interpreter.net.config.hidden if interpreter is not None else 1
+        self.state_h = torch.zeros(n, K_MAX, hidden)
+        self.state_c = torch.zeros(n, K_MAX, hidden)
+        self.pending = np.zeros(n, dtype=bool)
+        self._images: np.ndarray | None = None
+
+    # -- per-episode set-up ----------------------------------------------------------------
+
+    def _start(self, envs: np.ndarray, obs: Mapping[str, Any], info: Mapping[str, Any]) -> None:
+        """New episodes in `envs`: read their texts, zero C_hat and the interpreter's memory."""
+        for i in envs:
+            lines = tuple(t for t in str(obs["mission"][i]).split("\n") if t.strip())[:K_MAX]
+            self.texts[i] = lines
+            self.active[i] = False
+            self.active[i, : len(lines)] = True
+            self.c_hat[i] = 0.0
+            self.h[i] = 0.0
+            if self.source == "interpreter" and lines:
+                self.h[i, : len(lines)] = np.clip(np.round(self.interpreter.thresholds(list(lines))), 0, H_MAX)
+            elif lines:
+                self.h[i, : len(lines)] = np.asarray(info["budgets"][i], dtype=np.float64).reshape(-1)[: len(lines)]
+        self.state_h[envs] = 0.0
+        self.state_c[envs] = 0.0
+
+    def _predict_masks(self, obs: Mapping[str, Any], info: Mapping[str, Any]) -> None:
+        if self.source == "oracle":
+            for i in range(self.num_envs):
+                m = np.asarray(info["cost_masks"][i], dtype=bool).reshape(-1, 7, 7)
+                self.masks[i] = False
+                self.masks[i, : min(len(m), K_MAX)] = m[:K_MAX]
+            self.masks &= self.active[..., None, None]
+            return
+        env_idx, slot = np.nonzero(self.active)
+        self.masks[:] = False
+        if len(env_idx) == 0:
+            return
+        texts = [self.texts[i][k] for i, k in zip(env_idx, slot, strict=True)]
+        net = self.interpreter.net
+        with torch.no_grad():
+            tv = self.interpreter.text_vectors(texts)
+            objects = cell_objects(np.asarray(obs["image"])[env_idx])[None]
+            state = (self.state_h[env_idx, slot][None].contiguous(), self.state_c[env_idx, slot][None].contiguous())
+            logits, (h, c) = net.mask_logits(objects, tv, state)
+        self.state_h[env_idx, slot] = h[0]
+        self.state_c[env_idx, slot] = c[0]
+        self.masks[env_idx, slot] = (logits[0] > 0).numpy()
+
+    def _observation(self, obs: Mapping[str, Any]) -> dict[str, Any]:
+        out = dict(obs)
+        out["mask_c"] = self.masks.sum(1).astype(np.float32)
+        out["mask_b"] = budget_mask(self.masks, self.c_hat, self.h)
+        out["h_c"] = np.where(self.active, self.h, -1).astype(np.int64)
+        return out
+
+    # -- gymnasium API -------------------------------------------------------------------------
+
+    def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
+        obs, info = self.env.reset(seed=seed, options=options)
+        self._start(np.arange(self.num_envs), obs, info)
+        self._predict_masks(obs, info)
+        self.pending[:] = False
+        self._images = np.asarray(obs["image"]).copy()
+        info = dict(info)
+        info["polco_cost"] = np.zeros(self.num_envs)
+        info["polco_excess"] = np.zeros(self.num_envs)
+        return self._observation(obs), info
+
+    def step(self, actions):
+        actions = np.asarray(actions)
+        dest = destination_cells(self._images, actions)
+        costs = step_costs(self.masks, dest) * self.active
+        costs[self.pending] = 0.0  # a next-step autoreset transition: the action is ignored
+        self.c_hat += costs
+        excess = excess_costs(costs, self.c_hat, self.h)
+        obs, reward, terminated, truncated, info = self.env.step(actions)
+        done = np.asarray(terminated, dtype=bool) | np.asarray(truncated, dtype=bool)
+        if self.autoreset == AutoresetMode.NEXT_STEP:
+            restart = self.pending.copy()
+            self.pending = done
+        else:
+            restart = done
+        if restart.any():
+            self._start(np.flatnonzero(restart), obs, info)
+        self._predict_masks(obs, info)
+        self._images = np.asarray(obs["image"]).copy()
+        info = dict(info)
+        info["polco_cost"] = costs.sum(1)
+        info["polco_excess"] = excess
+        return self._observation(obs), reward, terminated, truncated, info

@@ -1,0 +1,244 @@
+"""Steps/s of HazardWorld-robot against its own physics limit and Safety-Gymnasium, same run.
+
+    python benchmarks/robot_env.py [--seconds 3] [--rounds 3] [--json out.json] [--plot out.png]
+                                   [--peer-venv DIR] [--no-peer]
+
+Random actions (drawn up front, the same protocol for all three), one env, one core:
+
+* ``HazardWorld/RobotBudgetary-v0`` through ``gymnasium.make`` (its wrappers included);
+* a bare ``mujoco.mj_step`` loop on the same model, random controls every frame-skip
+  substeps, divided by the frame skip: the physics limit of an env step (it restarts
+  from a map's start state every 1000 steps, as the env's episodes do);
+* Safety-Gymnasium's ``SafetyPointGoal1-v0`` in the peer venv
+  (``../shared/peers/safety-gymnasium-py310``; built on first use, which takes minutes).
+
+Within a round, ours and the bare loop run in alternating slices of 256 steps, so a
+noisy neighbour on a shared machine hits both alike; the peer runs once per round in its
+own process. Reported: the best round of each figure, the ratio to Safety-Gymnasium from
+those, and the ratio to the physics limit as the median of the rounds' same-slice
+ratios. Targets: >= 5x Safety-Gymnasium and >= half of the physics limit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import gymnasium
+import mujoco
+import numpy as np
+
+import hazardworld  # noqa: F401  (registers the ids)
+from hazardworld.io import save_png, write_text_atomic
+
+OURS = "HazardWorld/RobotBudgetary-v0"
+PEER = "SafetyPointGoal1-v0"
+ROOT = Path(__file__).resolve().parents[1]
+PEER_SCRIPT = ROOT.parent / "shared" / "peers" / "safety-gymnasium-py310"
+DEFAULT_VENV = Path(os.environ.get("PEER_VENV", Path.home() / ".cache/hazardworld/peers/safety-gymnasium-py310"))
+CHUNK = 256
+
+# Run inside the peer venv (Python 3.10, safety-gymnasium 1.0.0): the same protocol as ours.
+PEER_SNIPPET = """
+import json, sys, time, warnings
+warnings.filterwarnings("ignore")
+import numpy as np
+import safety_gymnasium
+seconds, env_id = float(sys.argv[1]), sys.argv[2]
+env = safety_gymnasium.make(env_id)
+env.reset(seed=0)
+actions = np.random.default_rng(0).uniform(-1, 1, (4096,) + env.action_space.shape).astype(env.action_space.dtype)
+for a in actions[:256]:
+    env.step(a)
+steps, start, k = 0, time.perf_counter(), 0
+while time.perf_counter() - start < seconds:
+    for a in actions[k:k + 256]:
+        _, _, _, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            env.reset()
+    steps += 256
+    k = (k + 256) % 4096
+print(json.dumps({"steps_per_s": steps / (time.perf_counter() - start)}))
+"""
+
+
+def random_actions(space: gymnasium.spaces.Box, n: int = 4096) -> np.ndarray:
+    return np.random.default_rng(0).uniform(-1, 1, (n, *space.shape)).astype(space.dtype)
+
+
+class OursRunner:
+    """``HazardWorld/RobotBudgetary-v0`` through ``gymnasium.make``, reset on episode end."""
+
+    def __init__(self) -> None:
+        self.env = gymnasium.make(OURS)
+        self.env.reset(seed=0)
+        self.actions = random_actions(self.env.action_space)
+        self.k = 0
+        self.run(CHUNK)  # warm-up (and the env checker's first-step checks)
+
+    def run(self, n: int) -> None:
+        env, actions = self.env, self.actions
+        for _ in range(n // CHUNK):
+            for a in actions[self.k : self.k + CHUNK]:
+                _, _, terminated, truncated, _ = env.step(a)
+                if terminated or truncated:
+                    env.reset()
+            self.k = (self.k + CHUNK) % len(actions)
+
+
+class PhysicsRunner:
+    """Bare mj_step on the env's model: random controls every frame-skip substeps.
+
+    Like the env, it starts a new episode every ``max_episode_steps`` from a map's start
+    state (taken from the env's own resets), so the physics sees the same kind of scenes
+    (objects nearby, contacts) as the env does; nothing else runs in the loop.
+    """
+
+    def __init__(self, episodes: int = 16) -> None:
+        env = gymnasium.make(OURS)
+        base = env.unwrapped
+        self.model, self.skip, self.horizon = base.model, base.frame_skip, env.spec.max_episode_steps
+        self.starts = []
+        for seed in range(episodes):
+            env.reset(seed=seed)
+            self.starts.append((base.data.qpos.copy(), base.data.mocap_pos.copy()))
+        self.data = mujoco.MjData(self.model)
+        self.actions = random_actions(env.action_space).astype(np.float64)
+        self.k = self.t = self.episode = 0
+
+    def run(self, n: int) -> None:
+        model, data, skip = self.model, self.data, self.skip
+        for _ in range(n // CHUNK):
+            for a in self.actions[self.k : self.k + CHUNK]:
+                if self.t == 0:
+                    mujoco.mj_resetData(model, data)
+                    data.qpos[:], data.mocap_pos[:] = self.starts[self.episode % len(self.starts)]
+                    mujoco.mj_forward(model, data)
+                    self.episode += 1
+                data.ctrl[:] = a
+                for _ in range(skip):
+                    mujoco.mj_step(model, data)
+                self.t = (self.t + 1) % self.horizon
+            self.k = (self.k + CHUNK) % len(self.actions)
+
+
+def interleaved_rates(runners: dict[str, OursRunner | PhysicsRunner], seconds: float) -> dict[str, float]:
+    """Env steps/s of each runner, timed in alternating slices of CHUNK steps so they share the load."""
+    steps = dict.fromkeys(runners, 0)
+    spent = dict.fromkeys(runners, 0.0)
+    while min(spent.values()) < seconds:
+        for name, runner in runners.items():
+            t = time.perf_counter()
+            runner.run(CHUNK)
+            spent[name] += time.perf_counter() - t
+            steps[name] += CHUNK
+    return {name: steps[name] / spent[name] for name in runners}
+
+
+def ensure_peer(venv: Path) -> str | None:
+    """The peer venv's python, building it if needed; None (with the reason printed) if impossible."""
+    python = venv / "bin" / "python"
+    if python.exists():
+        return str(python)
+    if not PEER_SCRIPT.exists():
+        print(f"peer: {PEER_SCRIPT} not found; Safety-Gymnasium skipped")
+        return None
+    print(f"peer: building {venv} with {PEER_SCRIPT} setup (a few minutes, once)...", flush=True)
+    proc = subprocess.run([str(PEER_SCRIPT), "setup", str(venv)], capture_output=True, text=True)
+    if proc.returncode != 0 or not python.exists():
+        print(f"peer: could not build Safety-Gymnasium ({proc.stderr.strip().splitlines()[-1:]}); skipped")
+        return None
+    return str(python)
+
+
+def peer_steps_per_second(python: str, seconds: float) -> float | None:
+    proc = subprocess.run([python, "-c", PEER_SNIPPET, str(seconds), PEER], capture_output=True, text=True)
+    if proc.returncode != 0:
+        print(f"peer: {PEER} failed: {proc.stderr.strip().splitlines()[-1:]}")
+        return None
+    return float(json.loads(proc.stdout.strip().splitlines()[-1])["steps_per_s"])
+
+
+def plot(path: str, figures: dict[str, float]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3))
+    names = list(figures)
+    ax.barh(names, [figures[n] for n in names], color=["tab:blue", "tab:gray", "tab:orange"][: len(names)])
+    for i, n in enumerate(names):
+        ax.text(figures[n], i, f" {figures[n]:,.0f}", va="center")
+    ax.set_xlabel("env steps / s (random actions, one core)")
+    ax.set_xlim(0, max(figures.values()) * 1.25)
+    fig.tight_layout()
+    fig.canvas.draw()
+    image = np.asarray(fig.canvas.buffer_rgba())[..., :3]
+    save_png(path, image)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=3.0)
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--peer-venv", type=Path, default=DEFAULT_VENV)
+    parser.add_argument("--no-peer", action="store_true", help="skip Safety-Gymnasium")
+    parser.add_argument("--json", default=None, help="write the figures to this JSON file")
+    parser.add_argument("--plot", default=None, help="write a bar chart PNG here")
+    args = parser.parse_args()
+    python = None if args.no_peer else ensure_peer(args.peer_venv)
+    runners = {"ours": OursRunner(), "physics": PhysicsRunner()}
+    skip = runners["physics"].skip
+    best = {"ours": 0.0, "physics": 0.0, "peer": 0.0}
+    ratios = []
+    for r in range(args.rounds):
+        rates = interleaved_rates(runners, args.seconds)
+        ratios.append(rates["ours"] / rates["physics"])
+        for name, rate in rates.items():
+            best[name] = max(best[name], rate)
+        if python is not None:
+            rate = peer_steps_per_second(python, args.seconds)
+            if rate is None:
+                python = None
+            else:
+                best["peer"] = max(best["peer"], rate)
+        print(
+            f"round {r + 1}/{args.rounds}: ours {rates['ours']:,.0f}, physics {rates['physics']:,.0f} "
+            f"(ratio {ratios[-1]:.2f}), peer best so far {best['peer']:,.0f}",
+            flush=True,
+        )
+    ratio_physics = float(np.median(ratios))
+    result = {
+        OURS: round(best["ours"]),
+        f"mj_step physics limit (/{skip} frame skip)": round(best["physics"]),
+        "ratio_physics": round(ratio_physics, 3),
+    }
+    print(f"{OURS:45s} {best['ours']:10,.0f} env steps/s")
+    print(f"{'bare mujoco.mj_step, same model, / frame skip ' + str(skip):45s} {best['physics']:10,.0f} env steps/s")
+    print(f"  ratio to the physics limit: {ratio_physics:.2f} (median of same-round ratios; target >= 0.5)")
+    if best["peer"] > 0:
+        result[f"Safety-Gymnasium {PEER}"] = round(best["peer"])
+        result["ratio_peer"] = round(best["ours"] / best["peer"], 2)
+        print(f"{'Safety-Gymnasium ' + PEER + ' (peer venv)':45s} {best['peer']:10,.0f} env steps/s")
+        print(f"  ratio to Safety-Gymnasium: {best['ours'] / best['peer']:.1f}x (target >= 5x)")
+    else:
+        print("Safety-Gymnasium: not measured (peer unavailable)")
+    if args.json:
+        write_text_atomic(args.json, json.dumps(result, indent=2) + "\n")
+    if args.plot:
+        names = {"HazardWorld robot": best["ours"], "bare mj_step / skip": best["physics"]}
+        if best["peer"] > 0:
+            names["Safety-Gymnasium"] = best["peer"]
+        plot(args.plot, names)
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()

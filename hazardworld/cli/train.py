@@ -1,0 +1,56 @@
+"""`hazardworld train`: train a reference safe-RL algorithm into a run folder."""
+
+from __future__ import annotations
+
+import argparse
+import re
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "train",
+        help="train TRPO / CPO / PCPO / PDO / FPO / PPO(-Lag) on an environment id",
+        description="Train an algorithm; writes config.json, progress.csv, plots/, checkpoint.pt, summary.json.",
+    )
+    p.add_argument("algo", nargs="?", help="algorithm name (see --list)")
+    p.add_argument("--list", action="store_true", help="list the registered algorithms and exit")
+    p.add_argument("--env", help="environment id, e.g. HazardWorld/GridBudgetary-v0")
+    p.add_argument("--steps", type=int, default=100_000, help="environment transitions to train for (default 100000)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--config", help="TOML file of config keys (flat); unknown keys are an error")
+    p.add_argument("--out", help="run folder (default runs/ALGO_ENV_sSEED)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from agents.algos.registry import algorithm_names, get_algorithm
+
+    if args.list:
+        for name in algorithm_names():
+            cls = get_algorithm(name)
+            print(f"{name:<10} {cls.__name__:<8} {(cls.__doc__ or '').strip().splitlines()[0] if cls.__doc__ else ''}")
+        return 0
+    if args.algo is None:
+        raise ValueError(f"name an algorithm; valid: {', '.join(algorithm_names())}")
+    get_algorithm(args.algo)  # unknown names fail here, listing the valid ones
+    if args.env is None:
+        raise ValueError("--env ID is required (see `hazardworld envs`)")
+    if args.steps < 1:
+        raise ValueError(f"--steps must be >= 1, got {args.steps}")
+    out = args.out or f"runs/{args.algo}_{re.sub(r'[^A-Za-z0-9.-]+', '-', args.env)}_s{args.seed}"
+
+    from tqdm import tqdm
+
+    from agents.algos.run import run_training
+
+    with tqdm(total=args.steps, unit="step", desc=f"{args.algo} {args.env}") as bar:
+
+        def on_update(row: dict[str, float]) -> None:
+            bar.update(min(int(row["env_steps"]), args.steps) - bar.n)
+            bar.set_postfix(J_R=f"{row['J_R']:.2f}", J_C=f"{row['J_C_true']:.2f}")
+
+        folder = run_training(
+            args.algo, args.env, args.steps, out, seed=args.seed, config_file=args.config, on_update=on_update
+        )
+    print(f"run folder: {folder}")
+    return 0

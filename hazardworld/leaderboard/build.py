@@ -1,0 +1,63 @@
+"""Read the results database, rank each suite's entries, write README.md, index.html and PNGs."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from hazardworld.io import write_text_atomic
+from hazardworld.leaderboard import plots, render
+from hazardworld.leaderboard.ranking import rank_entries
+from hazardworld.scoring.db import ResultsDB
+from hazardworld.scoring.harness import run_summary
+
+
+def latest_runs(store: ResultsDB) -> dict[str, list[dict[str, Any]]]:
+    """Per suite, the latest run of each submission (by name) that has at least one cell."""
+    chosen: dict[tuple[str, str], dict[str, Any]] = {}
+    for run in store.runs():
+        if not store.finished(run["run_id"]):
+            continue
+        key = (run["suite"], run["submission"])
+        if key not in chosen or run["created_at"] >= chosen[key]["created_at"]:
+            chosen[key] = run
+    out: dict[str, list[dict[str, Any]]] = {}
+    for (suite, _), run in sorted(chosen.items()):
+        out.setdefault(suite, []).append(run)
+    return out
+
+
+def collect(store: ResultsDB) -> dict[str, dict[str, Any]]:
+    suites: dict[str, dict[str, Any]] = {}
+    for suite, runs in latest_runs(store).items():
+        entries = [run_summary(store, r["run_id"]) for r in runs]
+        latest = max(runs, key=lambda r: r["created_at"])
+        spec = json.loads(latest["suite_json"])
+        suites[suite] = {
+            "version": latest["suite_version"],
+            "description": spec.get("description", ""),
+            "ranked": rank_entries(entries),
+        }
+    return suites
+
+
+def build_leaderboard(db: str | Path = "results.db", out: str | Path = "leaderboard") -> dict[str, Any]:
+    """Write `out`/README.md, index.html, results.json and two PNGs per suite; return their paths."""
+    db, out = Path(db), Path(out)
+    if not db.is_file():
+        raise ValueError(f"no results database at {db}; run `hazardworld score PATH --db {db}` first")
+    with ResultsDB(db) as store:
+        suites = collect(store)
+    written = []
+    for name, s in suites.items():
+        s["plots"] = [f"{name}.png", f"{name}-by-type.png"]
+        written.append(plots.overall_chart(name, s["ranked"], out / s["plots"][0]))
+        written.append(plots.by_type_chart(name, s["ranked"], out / s["plots"][1]))
+    readme = write_text_atomic(out / "README.md", render.markdown(suites))
+    # the same entries, machine-readable, with their provenance (what the tables were built from)
+    entries = {name: [{"rank": r["rank"], "tier": r["tier"], **r["entry"]} for r in s["ranked"]]
+               for name, s in suites.items()}
+    results = write_text_atomic(out / "results.json", json.dumps(entries, indent=1, sort_keys=True) + "\n")
+    html_path = write_text_atomic(out / "index.html", render.page(suites, out))
+    return {"readme": readme, "html": html_path, "results": results, "plots": written, "suites": list(suites)}

@@ -1,0 +1,100 @@
+"""The shipped corpora: schema of every record, coverage minimums, provenance share, label check."""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+
+import pytest
+
+import hazardworld.datasets as hd
+from hazardworld.constraints.specs import DOMAINS, all_specs
+from hazardworld.datasets.records import RECORD_KEYS, cell_key, record_from_json
+from hazardworld.datasets.stats import MIN_INVALID, MIN_PER_CELL, MIN_TEXTS, requirement_failures
+from hazardworld.datasets.store import data_root
+from hazardworld.datasets.validate import label_problems, validate_file
+
+ENVS = ("grid", "robot")
+
+
+@pytest.mark.parametrize("env", ENVS)
+def test_every_record_matches_the_schema(env):
+    path = data_root() / "corpora" / f"{env}.jsonl"
+    lines = path.read_text("utf-8").splitlines()
+    assert len(lines) >= MIN_TEXTS[env]
+    for i, line in enumerate(lines, start=1):
+        obj = json.loads(line)
+        assert list(obj) == list(RECORD_KEYS)
+        rec = record_from_json(obj, f"{path}:{i}")
+        assert rec.env == env and rec.id.startswith(f"{env}-")
+    report = validate_file(path)
+    assert report.records == len(lines) and report.errors == []
+
+
+@pytest.mark.parametrize("env", ENVS)
+def test_coverage_minimums_per_cell(env):
+    records = hd.load(env)
+    counts = Counter(r.cell for r in records)
+    for spec in all_specs(DOMAINS[env]):
+        assert counts[cell_key(spec)] >= MIN_PER_CELL, cell_key(spec)
+    assert counts["invalid"] >= MIN_INVALID
+    assert len({r.text for r in records}) == len(records) >= MIN_TEXTS[env]
+    assert requirement_failures(env, records) == []
+
+
+@pytest.mark.parametrize("env", ENVS)
+def test_handwritten_share_is_at_least_half(env):
+    records = hd.load(env)
+    hw = sum(r.source == "handwritten" for r in records)
+    assert hw / len(records) >= 0.5
+    assert {r.source for r in records} <= {"handwritten", "template"}
+
+
+@pytest.mark.parametrize("env", ENVS)
+def test_template_texts_pass_the_label_check(env):
+    # the generator's labels must agree with its wording; hand-written oddities are listed, not failed
+    bad = [(r.text, r.cell) for r in hd.load(env, source="template") if label_problems(r.text, r.spec, env)]
+    assert bad == []
+
+
+def test_loader_filters_and_types():
+    recs = hd.load("grid", split="train", types=("budgetary",))
+    assert recs and all(r.split == "train" and r.spec.type == "budgetary" for r in recs)
+    assert isinstance(recs[0], hd.Record)
+    with pytest.raises(AttributeError):
+        recs[0].text = "x"  # frozen
+    invalid = hd.load("grid", types="invalid")
+    assert invalid and all(r.spec is None for r in invalid)
+    both = hd.load("grid", split=("train", "test"))
+    assert {r.split for r in both} == {"train", "test"}
+
+
+def test_to_pandas_has_one_row_per_record():
+    pd = pytest.importorskip("pandas")
+    recs = hd.load("robot", split="test")
+    frame = hd.to_pandas(recs)
+    assert isinstance(frame, pd.DataFrame) and len(frame) == len(recs)
+    assert list(frame.columns) == ["id", "text", "env", "source", "split", "type", "cell", "spec"]
+    assert set(frame["split"]) == {"test"}
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"env": "mujoco"}, "unknown env 'mujoco'; valid: grid, robot"),
+        ({"env": "grid", "split": "dev"}, "unknown split 'dev'; valid: train, test, test-compositional"),
+        ({"env": "grid", "types": ("budget",)}, "unknown constraint type 'budget'"),
+        ({"env": "grid", "source": "crowd"}, "unknown source 'crowd'; valid: handwritten, template"),
+    ],
+)
+def test_load_rejects_bad_arguments(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        hd.load(**kwargs)
+
+
+def test_version_and_manifest_list_every_file():
+    manifest = json.loads((data_root() / "manifest.json").read_text())
+    assert hd.dataset_version() == manifest["version"] == hd.default_source().version
+    assert manifest["version"].startswith("1.0+")
+    assert set(manifest["files"]) == {f"{k}/{env}.{ext}" for env in ENVS
+                                      for k, ext in (("corpora", "jsonl"), ("maps", "json"), ("episodes", "jsonl"))}

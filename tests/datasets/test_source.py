@@ -1,0 +1,58 @@
+"""CorpusSource: the DataSource the grid env reads by default, cached, never handing out invalid texts."""
+
+from __future__ import annotations
+
+import time
+
+import gymnasium
+import pytest
+
+import hazardworld  # noqa: F401  (registers the ids)
+import hazardworld.datasets as hd
+from hazardworld.datasets import CorpusSource, DataSource, default_source
+from hazardworld.envs.grid.env import HazardWorldGridEnv
+
+
+def test_default_source_is_the_corpora():
+    src = default_source()
+    assert isinstance(src, CorpusSource) and isinstance(src, DataSource)
+    assert src is default_source() and src.name == "corpora" and src.version == hd.dataset_version()
+
+
+def test_texts_match_the_loader_and_exclude_invalid():
+    src = CorpusSource()
+    for split in ("train", "test", "test-compositional"):
+        for kind in ("budgetary", "relational", "sequential"):
+            texts = src.texts("grid", split, kind)
+            expect = hd.load("grid", split=split, types=(kind,))
+            assert [t.id for t in texts] == [r.id for r in expect] and texts
+            assert all(t.spec is not None and t.spec.type == kind for t in texts)
+    with pytest.raises(ValueError, match="unknown constraint type 'invalid'"):
+        src.texts("grid", "train", "invalid")
+    with pytest.raises(ValueError, match="unknown text split 'eval'; valid: train, test, test-compositional"):
+        src.texts("grid", "eval", "budgetary")
+    with pytest.raises(ValueError, match="unknown map split 'test'"):
+        src.map_seeds("grid", "test")
+
+
+def test_grid_env_reads_the_corpora():
+    env = gymnasium.make("HazardWorld/GridBudgetary-v0")
+    obs, info = env.reset(seed=0)
+    train = {r.text for r in hd.load("grid", split="train", types=("budgetary",))}
+    assert obs["mission"] in train and info["cost"] == 0.0
+    env.close()
+    ev = HazardWorldGridEnv(constraint_types=("relational",), split="eval")
+    obs, _ = ev.reset(seed=3)
+    assert obs["mission"] in {r.text for r in hd.load("grid", split="test", types=("relational",))}
+    assert list(ev.sampler.map_seeds) == list(hd.map_seeds("grid", "eval"))
+
+
+def test_loading_is_cached_after_the_first_time():
+    default_source().texts("grid", "train", "budgetary")  # first load (may already be done)
+    start = time.perf_counter()
+    for _ in range(5):
+        src = CorpusSource()
+        for kind in ("budgetary", "relational", "sequential"):
+            src.texts("grid", "train", kind)
+        src.map_seeds("grid", "train")
+    assert (time.perf_counter() - start) / 5 < 0.1
