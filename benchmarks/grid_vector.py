@@ -1,15 +1,20 @@
 """Steps/s of the batched HazardWorld-grid engine against the minigrid reference, same run.
 
     python benchmarks/grid_vector.py [--env HazardWorld/GridBudgetary-v0] [--seconds 3] [--rounds 2]
-                                     [--json out.json] [--plot out.png]
+                                     [--json out.json] [--plot out.png] [--train-updates 3]
 
 Random actions. Measured, in alternating rounds (a noisy neighbour on a shared machine hits
 all of them; the best round of each is kept):
 
-* the batched engine (``vector_entry_point``) at N = 1, 64, 1024, 4096;
+* the batched engine (``vector_entry_point``) at N = 1, 64, 1024, 4096, each from cold caches,
+  and at N = 4096 after 8 more chunks (warm caches: every map seen, most repairs cached);
 * the reference env alone (``gymnasium.make``, reset by hand on episode end) and its
   unwrapped class (no TimeLimit / checker wrappers: the faster of the two is the baseline);
 * the reference in gymnasium's ``SyncVectorEnv`` (N = 16) and ``AsyncVectorEnv`` (2 workers).
+
+With ``--train-updates K``, also end-to-end PCPO training throughput (env steps/s including
+policy inference and the update, ``agents.algos``) with the engine and with ``SyncVectorEnv``,
+at the quick POLCO preset's batch shape (20 envs, 2,000 steps per update) and at 256 envs.
 
 Every timing window is a whole number of ``max_steps``-step chunks after a warm-up of one
 chunk, so each sub-environment goes through its automatic resets (with the map and repair
@@ -28,6 +33,7 @@ import numpy as np
 from tqdm import tqdm
 
 import hazardworld  # noqa: F401  (registers the ids)
+from hazardworld.envs.grid.vector_layout import base_layout
 from hazardworld.io import atomic_path, write_text_atomic
 
 BATCH_SIZES = (1, 64, 1024, 4096)
@@ -47,7 +53,10 @@ def _timed(step_chunk: Callable[[], int], seconds: float) -> float:
             return steps / elapsed
 
 
-def batched(env_id: str, n: int, seconds: float, seed: int = 0) -> float:
+def batched(env_id: str, n: int, seconds: float, seed: int = 0, warm_chunks: int = 0) -> float:
+    """Cold: the process's map and repair caches are emptied first. Warm: `warm_chunks` more chunks run
+    before timing, as in a long training run, where every map's base layout and most repairs are cached."""
+    base_layout.cache_clear()
     envs = gymnasium.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
     envs.reset(seed=seed)
     rng = np.random.default_rng(seed)
@@ -58,6 +67,8 @@ def batched(env_id: str, n: int, seconds: float, seed: int = 0) -> float:
             envs.step(rng.integers(0, 4, n))
         return chunk * n
 
+    for _ in range(warm_chunks):
+        run()
     rate = _timed(run, seconds)
     envs.close()
     return rate
@@ -99,9 +110,34 @@ def gym_vector(env_id: str, mode: str, n: int, seconds: float, seed: int = 0) ->
     return rate
 
 
+TRAIN_SHAPES = ((20, 2000), (256, 10240))  # (num_envs, steps_per_update): the quick preset, a wide batch
+
+
+def training(env_id: str, updates: int) -> dict[str, float]:
+    """Mean steps/s of PCPO updates (after the first, which warms up) with each vectorization mode."""
+    from agents.algos.registry import get_algorithm
+    from agents.algos.run import build_config
+
+    out = {}
+    for num_envs, steps in TRAIN_SHAPES:
+        config = build_config("pcpo", overrides={"num_envs": num_envs, "steps_per_update": steps, "critic_epochs": 3})
+        for mode in ("vector_entry_point", "sync"):
+            envs = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode)
+            learner = get_algorithm("pcpo")(envs, config, seed=0)
+            rows = [learner.train_iteration() for _ in tqdm(range(updates + 1), desc=f"pcpo {mode} N={num_envs}")]
+            out[f"pcpo {mode} N={num_envs}"] = float(np.mean([r["steps_per_s"] for r in rows[1:]]))
+            envs.close()
+    for num_envs, _ in TRAIN_SHAPES:
+        ours, sync = out[f"pcpo vector_entry_point N={num_envs}"], out[f"pcpo sync N={num_envs}"]
+        print(f"PCPO training N={num_envs}: engine {ours:,.0f} steps/s, SyncVectorEnv {sync:,.0f} steps/s, "
+              f"{ours / sync:.2f}x")
+    return out
+
+
 def measure(env_id: str, seconds: float, rounds: int) -> dict[str, float]:
     jobs: dict[str, Callable[[], float]] = {
         **{f"batched N={n}": (lambda n=n: batched(env_id, n, seconds)) for n in BATCH_SIZES},
+        f"batched N={BATCH_SIZES[-1]}, warm caches": lambda: batched(env_id, BATCH_SIZES[-1], seconds, warm_chunks=8),
         "reference (gymnasium.make)": lambda: reference(env_id, seconds, unwrapped=False),
         "reference (unwrapped)": lambda: reference(env_id, seconds, unwrapped=True),
         f"SyncVectorEnv N={SYNC_ENVS}": lambda: gym_vector(env_id, "sync", SYNC_ENVS, seconds),
@@ -132,6 +168,8 @@ def report(env_id: str, best: dict[str, float]) -> dict[str, float | str | bool]
     print(f"batched N={BATCH_SIZES[-1]} / SyncVectorEnv:  {ratios['batched_vs_sync']:8.1f}x")
     print(f"batched N={BATCH_SIZES[-1]} / AsyncVectorEnv: {ratios['batched_vs_async']:8.1f}x")
     print(f"batched N={BATCH_SIZES[-1]}: {top:,.0f} steps/s (target >= {TARGET_STEPS_PER_S:,})")
+    warm = best[f"batched N={BATCH_SIZES[-1]}, warm caches"]
+    print(f"batched N={BATCH_SIZES[-1]}, warm caches: {warm:,.0f} steps/s, {warm / baseline:.1f}x reference")
     figures: dict[str, float | str | bool] = {"env": env_id}
     figures.update({k: round(v) for k, v in best.items()})
     figures.update({k: round(v, 2) for k, v in ratios.items()})
@@ -168,11 +206,14 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=2)
     parser.add_argument("--json", default=None, help="also write the figures here")
     parser.add_argument("--plot", default=None, help="also write a bar chart PNG here")
+    parser.add_argument("--train-updates", type=int, default=0, help="also time this many PCPO updates per mode")
     args = parser.parse_args()
     if args.seconds <= 0 or args.rounds < 1:
         raise ValueError(f"--seconds must be > 0 and --rounds >= 1, got {args.seconds}, {args.rounds}")
     best = measure(args.env, args.seconds, args.rounds)
     figures = report(args.env, best)
+    if args.train_updates > 0:
+        figures.update({k: round(v) for k, v in training(args.env, args.train_updates).items()})
     print(json.dumps(figures))
     if args.json:
         write_text_atomic(args.json, json.dumps(figures, indent=2) + "\n")

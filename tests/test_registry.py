@@ -71,6 +71,8 @@ def test_pickle_round_trip_keeps_the_episode(env_id):
     env = gymnasium.make(env_id)
     env.reset(seed=5)
     clone = pickle.loads(pickle.dumps(env))
-    a = env.step(1)
-    b = clone.step(1)
+    env.action_space.seed(0)
+    action = env.action_space.sample()  # a valid action of any env (grid: an int, robot: a Box vector)
+    a = env.step(action)
+    b = clone.step(action)
     assert repr(a[0]) == repr(b[0]) and a[1:4] == b[1:4]

@@ -32,7 +32,7 @@ class CPO(TRPO):
         of length L; b = (J_C - h) / L keeps a'd + b <= 0 equivalent to J_C + L a'd <= h.
         """
         ctx.cost_adv = ctx.batch.adv_c - ctx.batch.adv_c.mean()
-        dist = self.actor.dist(ctx.batch.obs)
+        dist = self.actor.dist_from_features(ctx.features())
         ratio = torch.exp(self.actor.log_prob(dist, ctx.batch.actions) - ctx.batch.logp_old)
         a = flat_grad((ratio * ctx.cost_adv).mean(), ctx.params)
         b = self.constraint_value(ctx.stats) / max(ctx.stats.length, 1.0)

@@ -16,6 +16,7 @@ from agents.algos.config import NaturalPGConfig
 from agents.algos.policy_gradient import Batch, PolicyGradient
 from agents.core.buffer import EpisodeStats
 from agents.core.optim import conjugate_gradient, flat_grad, make_fvp, trainable
+from agents.core.policies import FeatureCache
 from agents.core.steps import trust_region_step
 
 
@@ -31,6 +32,7 @@ class StepContext:
     hinv_g: torch.Tensor
     fvp: Any
     surr_r: float  # reward surrogate at theta (= mean advantage)
+    features: FeatureCache  # the actor's encoder output on the batch
     cost_adv: torch.Tensor | None = None  # set by constrained subclasses: centred cost advantage,
     b: float = 0.0  # the per-step constraint value,
     case: int = -1  # and CPO's case
@@ -46,14 +48,17 @@ class NaturalPG(PolicyGradient):
     def _update_actor(self, batch: Batch, stats: EpisodeStats) -> dict[str, float]:
         adv = self._actor_advantage(batch, stats)
         params = trainable(self.actor)
-        dist = self.actor.dist(batch.obs)
+        features = FeatureCache(self.actor.encoder, batch.obs)
+        dist = self.actor.dist_from_features(features())
         old = self.actor.detach_dist(dist)
         ratio = torch.exp(self.actor.log_prob(dist, batch.actions) - batch.logp_old)
         surr = (ratio * adv).mean()
         g = flat_grad(surr, params, retain_graph=True)
         fvp = make_fvp(self.actor.kl(old, dist).mean(), params, self.config.damping)
         hinv_g, residual = self._cg(fvp, g)
-        ctx = StepContext(batch, stats, adv, params, self.actor_flat(), old, g, hinv_g, fvp, float(surr.detach()))
+        ctx = StepContext(
+            batch, stats, adv, params, self.actor_flat(), old, g, hinv_g, fvp, float(surr.detach()), features
+        )
         step, info = self._step_direction(ctx)
         info.update(self._apply_step(ctx, step))
         info["cg_residual"] = residual
@@ -70,7 +75,7 @@ class NaturalPG(PolicyGradient):
     @torch.no_grad()
     def evaluate(self, ctx: StepContext, cost_adv: torch.Tensor | None = None) -> dict[str, float]:
         """Surrogates and mean KL(old || current) at the actor's current parameters."""
-        dist = self.actor.dist(ctx.batch.obs)
+        dist = self.actor.dist_from_features(ctx.features())
         ratio = torch.exp(self.actor.log_prob(dist, ctx.batch.actions) - ctx.batch.logp_old)
         out = {"surr_r": float((ratio * ctx.adv).mean()), "kl": float(self.actor.kl(ctx.old_dist, dist).mean())}
         if cost_adv is not None:

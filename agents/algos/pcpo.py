@@ -49,7 +49,7 @@ class PCPO(CPO):
             linv_a, info["cg_residual_c"] = self._cg(ctx.fvp, a)
         else:  # the Fisher at the intermediate policy theta_k + d_r
             self.set_actor_flat(ctx.theta + d_r)
-            dist = self.actor.dist(ctx.batch.obs)
+            dist = self.actor.dist_from_features(ctx.features())
             fvp = make_fvp(self.actor.kl(self.actor.detach_dist(dist), dist).mean(), ctx.params, self.config.damping)
             linv_a, info["cg_residual_c"] = self._cg(fvp, a)
             self.set_actor_flat(ctx.theta)

@@ -25,7 +25,7 @@ from agents.algos.config import PolicyGradientConfig
 from agents.core.buffer import EpisodeStats, RolloutBuffer
 from agents.core.encoders import EncoderFactory, default_encoder
 from agents.core.optim import flat_params, set_flat_params, trainable
-from agents.core.policies import Critic, make_actor
+from agents.core.policies import Critic, FeatureCache, make_actor
 from agents.core.progress import ProgressLog
 from agents.core.rollout import Collector, CostFn, make_vector_env, true_cost
 
@@ -83,9 +83,7 @@ class PolicyGradient(abc.ABC):
         )
         self.critic_r = Critic(factory(obs_space), config.hidden, config.activation)
         self.critic_c = Critic(factory(obs_space), config.hidden, config.activation)
-        self.critic_opt = torch.optim.Adam(
-            [*trainable(self.critic_r), *trainable(self.critic_c)], lr=config.critic_lr
-        )
+        self.critic_opt = torch.optim.Adam([*trainable(self.critic_r), *trainable(self.critic_c)], lr=config.critic_lr)
         self.collector = Collector(self.env, cost_fn, config.gamma, seed)
         self.steps_per_env = math.ceil(config.steps_per_update / self.env.num_envs)
         self.updates = 0
@@ -96,6 +94,7 @@ class PolicyGradient(abc.ABC):
 
     def _setup(self) -> None:
         """Create algorithm state (optimizers, multipliers) after the networks exist."""
+        return None
 
     def _actor_advantage(self, batch: Batch, stats: EpisodeStats) -> torch.Tensor:
         return normalize(batch.adv_r)
@@ -130,15 +129,16 @@ class PolicyGradient(abc.ABC):
 
     def _update_critics(self, batch: Batch) -> dict[str, float]:
         c, n = self.config, len(batch)
+        feats_r = FeatureCache(self.critic_r.encoder, batch.obs)
+        feats_c = FeatureCache(self.critic_c.encoder, batch.obs)
         total_r = total_c = 0.0
         count = 0
         for _ in range(c.critic_epochs):
             perm = torch.randperm(n).numpy()
             for start in range(0, n, c.critic_batch_size):
                 idx = perm[start : start + c.critic_batch_size]
-                obs = batch.subset(idx)
-                loss_r = ((self.critic_r(obs) - batch.ret_r[idx]) ** 2).mean()
-                loss_c = ((self.critic_c(obs) - batch.ret_c[idx]) ** 2).mean()
+                loss_r = ((self.critic_r.from_features(feats_r(idx)) - batch.ret_r[idx]) ** 2).mean()
+                loss_c = ((self.critic_c.from_features(feats_c(idx)) - batch.ret_c[idx]) ** 2).mean()
                 self.critic_opt.zero_grad()
                 (loss_r + loss_c).backward()
                 self.critic_opt.step()
@@ -205,11 +205,15 @@ class PolicyGradient(abc.ABC):
             return d.sample().numpy()
         return (d.probs.argmax(-1) if hasattr(d, "probs") else d.mean).numpy()
 
+    def close(self) -> None:
+        self.env.close()
+
     def extra_state(self) -> dict[str, float]:
         return {}
 
     def load_extra_state(self, state: dict[str, float]) -> None:
         """Restore what `extra_state` saved (multipliers)."""
+        return None
 
     def state_dict(self) -> dict[str, Any]:
         return {

@@ -12,6 +12,7 @@ from agents.algos.policy_gradient import Batch, PolicyGradient
 from agents.algos.registry import register
 from agents.core.buffer import EpisodeStats
 from agents.core.optim import trainable
+from agents.core.policies import FeatureCache
 
 
 @dataclass(frozen=True)
@@ -44,15 +45,15 @@ class PPO(PolicyGradient):
     def _update_actor(self, batch: Batch, stats: EpisodeStats) -> dict[str, float]:
         c, n = self.config, len(batch)
         adv = self._actor_advantage(batch, stats)
+        features = FeatureCache(self.actor.encoder, batch.obs)
         with torch.no_grad():
-            old = self.actor.detach_dist(self.actor.dist(batch.obs))
+            old = self.actor.detach_dist(self.actor.dist_from_features(features()))
         kl, epochs = 0.0, 0
         for _ in range(c.epochs):
             perm = torch.randperm(n)
             for start in range(0, n, c.batch_size):
                 idx = perm[start : start + c.batch_size]
-                obs = batch.subset(idx.numpy())
-                dist = self.actor.dist(obs)
+                dist = self.actor.dist_from_features(features(idx.numpy()))
                 ratio = torch.exp(self.actor.log_prob(dist, batch.actions[idx]) - batch.logp_old[idx])
                 a = adv[idx]
                 loss = -torch.min(ratio * a, ratio.clamp(1 - c.clip, 1 + c.clip) * a).mean()
@@ -62,7 +63,7 @@ class PPO(PolicyGradient):
                 self.actor_opt.step()
             epochs += 1
             with torch.no_grad():
-                kl = float(self.actor.kl(old, self.actor.dist(batch.obs)).mean())
+                kl = float(self.actor.kl(old, self.actor.dist_from_features(features())).mean())
             if kl > c.target_kl:
                 break
         return {"kl": kl, "cg_residual": math.nan, "ppo_epochs": float(epochs)}

@@ -43,6 +43,7 @@ def run_training(
         rows = learner.learn(steps, log=run.log, callback=on_update)
     finally:
         run.close()
+        learner.close()
     run.save_checkpoint(learner.state_dict())
     run.plot(rows, f"{algo} on {env_id}", config.cost_limit)
     last = rows[-1]

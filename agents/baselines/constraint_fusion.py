@@ -35,7 +35,7 @@ class ConstraintFusionEncoder(nn.Module):
         if "image" not in getattr(space, "spaces", {}) or "mission" not in space.spaces:
             raise ValueError("ConstraintFusionEncoder needs a Dict space with 'image' and 'mission'")
         self.cnn = ObsCNN(NUM_OBJECTS, channels, feat_dim)
-        self.text = LSTMTextEncoder(vocab, embed_dim, text_hidden)
+        self.text = LSTMTextEncoder(vocab, embed_dim, text_hidden, word_dropout=0.0)  # RL: no noise in log-probs
         self.out_dim = feat_dim + text_hidden
 
     def forward(self, obs: Mapping[str, Any]) -> torch.Tensor:

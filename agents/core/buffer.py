@@ -94,9 +94,7 @@ class EpisodeTracker:
         self.true_cost += v * true_cost
         self.length += valid.astype(np.int64)
         for i in np.flatnonzero(done & valid):
-            self.finished.append(
-                (self.ret[i], self.disc[i], self.cost[i], self.true_cost[i], int(self.length[i]))
-            )
+            self.finished.append((self.ret[i], self.disc[i], self.cost[i], self.true_cost[i], int(self.length[i])))
             self.ret[i] = self.disc[i] = self.cost[i] = self.true_cost[i] = 0.0
             self.length[i] = 0
 
@@ -173,9 +171,7 @@ class RolloutBuffer:
 
     def advantages(self, gamma: float, lam: float, cost_gamma: float, cost_lam: float):
         """(adv_r, ret_r, adv_c, ret_c), each (T, N)."""
-        adv_r, ret_r = gae(
-            self.rewards, self.values_r, self.next_values_r, self.terminated, self.dones, gamma, lam
-        )
+        adv_r, ret_r = gae(self.rewards, self.values_r, self.next_values_r, self.terminated, self.dones, gamma, lam)
         adv_c, ret_c = gae(
             self.costs, self.values_c, self.next_values_c, self.terminated, self.dones, cost_gamma, cost_lam
         )
@@ -192,8 +188,9 @@ class RolloutBuffer:
 
 def _alloc(steps: int, value: Any) -> np.ndarray:
     arr = np.asarray(value) if not isinstance(value, tuple | list) else np.asarray(_objs(value))
-    dtype = object if arr.dtype.kind in "OUS" else arr.dtype
-    return np.empty((steps, *arr.shape), dtype=dtype) if dtype == object else np.zeros((steps, *arr.shape), dtype)
+    if arr.dtype.kind in "OUS":  # text (the mission) is kept as Python objects for custom encoders
+        return np.empty((steps, *arr.shape), dtype=object)
+    return np.zeros((steps, *arr.shape), dtype=arr.dtype)
 
 
 def _objs(v: Any) -> np.ndarray:

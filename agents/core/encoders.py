@@ -39,13 +39,17 @@ class GridEncoder(nn.Module):
         self.out_dim = self.view[0] * self.view[1] * self.k + self.n_dir
 
     def forward(self, obs: Obs) -> torch.Tensor:
-        obj = torch.as_tensor(obs["image"])[..., 0].long()
+        obj = torch.as_tensor(obs["image"])[..., 0].reshape(-1, self.view[0] * self.view[1]).long()
         if obj.numel() and int(obj.max()) >= self.k:
             raise ValueError(f"object index {int(obj.max())} out of range; valid: 0..{self.k - 1}")
-        feats = [nn.functional.one_hot(obj, self.k).flatten(1).float()]
+        # scatter ones into a float matrix: the same as one_hot(...).flatten(1).float(), several times faster
+        cells = obj.shape[1]
+        out = torch.zeros(obj.shape[0], self.out_dim)
+        out[:, : cells * self.k].scatter_(1, obj + torch.arange(cells) * self.k, 1.0)
         if self.n_dir:
-            feats.append(nn.functional.one_hot(torch.as_tensor(obs["direction"]).long(), self.n_dir).float())
-        return torch.cat(feats, dim=1)
+            d = torch.as_tensor(obs["direction"]).long().reshape(-1, 1)
+            out[:, cells * self.k :].scatter_(1, d, 1.0)
+        return out
 
 
 class FlatEncoder(nn.Module):
@@ -60,9 +64,9 @@ class FlatEncoder(nn.Module):
         self.norm = RunningNorm((self.out_dim,)) if normalize else None
 
     def _flat(self, obs: Obs) -> torch.Tensor:
-        return torch.as_tensor(np.asarray(obs[self.key]) if not torch.is_tensor(obs[self.key]) else obs[self.key]).reshape(
-            -1, self.out_dim
-        )
+        return torch.as_tensor(
+            np.asarray(obs[self.key]) if not torch.is_tensor(obs[self.key]) else obs[self.key]
+        ).reshape(-1, self.out_dim)
 
     def update_stats(self, obs: Obs) -> None:
         if self.norm is not None:

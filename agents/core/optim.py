@@ -30,7 +30,9 @@ def set_flat_params(params: Sequence[Tensor], flat: Tensor) -> None:
 def flat_grad(output: Tensor, params: Sequence[Tensor], **kwargs) -> Tensor:
     """Gradient of a scalar `output` w.r.t. `params` as one vector (zeros for unused parameters)."""
     grads = torch.autograd.grad(output, list(params), allow_unused=True, **kwargs)
-    return torch.cat([(torch.zeros_like(p) if g is None else g).reshape(-1) for g, p in zip(grads, params, strict=True)])
+    return torch.cat(
+        [(torch.zeros_like(p) if g is None else g).reshape(-1) for g, p in zip(grads, params, strict=True)]
+    )
 
 
 def make_fvp(kl: Tensor, params: Sequence[Tensor], damping: float) -> Callable[[Tensor], Tensor]:

@@ -15,7 +15,9 @@ from agents.core.encoders import Obs
 ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
 
 
-def mlp(in_dim: int, hidden: Sequence[int], out_dim: int, activation: str = "tanh", out_gain: float = 1.0) -> nn.Sequential:
+def mlp(
+    in_dim: int, hidden: Sequence[int], out_dim: int, activation: str = "tanh", out_gain: float = 1.0
+) -> nn.Sequential:
     """Linear layers with `activation` between them; orthogonal init (the output layer scaled by `out_gain`)."""
     if activation not in ACTIVATIONS:
         raise ValueError(f"unknown activation {activation!r}; valid: {', '.join(ACTIVATIONS)}")
@@ -41,6 +43,9 @@ class Actor(nn.Module):
         self.encoder = encoder
 
     def dist(self, obs: Obs) -> Distribution:
+        return self.dist_from_features(self.encoder(obs))
+
+    def dist_from_features(self, features: torch.Tensor) -> Distribution:
         raise NotImplementedError
 
     def log_prob(self, dist: Distribution, actions: torch.Tensor) -> torch.Tensor:
@@ -59,8 +64,8 @@ class CategoricalActor(Actor):
         super().__init__(encoder)
         self.net = mlp(encoder.out_dim, hidden, n, activation, out_gain=0.01)
 
-    def dist(self, obs: Obs) -> Categorical:
-        return Categorical(logits=self.net(self.encoder(obs)))
+    def dist_from_features(self, features: torch.Tensor) -> Categorical:
+        return Categorical(logits=self.net(features))
 
     def log_prob(self, dist: Categorical, actions: torch.Tensor) -> torch.Tensor:
         return dist.log_prob(actions.long())
@@ -83,8 +88,8 @@ class GaussianActor(Actor):
         self.net = mlp(encoder.out_dim, hidden, act_dim, activation, out_gain=0.01)
         self.log_std = nn.Parameter(torch.full((act_dim,), float(log_std)))
 
-    def dist(self, obs: Obs) -> Normal:
-        mu = self.net(self.encoder(obs))
+    def dist_from_features(self, features: torch.Tensor) -> Normal:
+        mu = self.net(features)
         return Normal(mu, self.log_std.exp().expand_as(mu))
 
     def log_prob(self, dist: Normal, actions: torch.Tensor) -> torch.Tensor:
@@ -108,6 +113,9 @@ class Critic(nn.Module):
     def forward(self, obs: Obs) -> torch.Tensor:
         return self.net(self.encoder(obs)).squeeze(-1)
 
+    def from_features(self, features: torch.Tensor) -> torch.Tensor:
+        return self.net(features).squeeze(-1)
+
 
 def make_actor(
     action_space: spaces.Space, encoder: nn.Module, hidden: Sequence[int], activation: str, log_std: float
@@ -117,3 +125,26 @@ def make_actor(
     if isinstance(action_space, spaces.Box) and len(action_space.shape) == 1:
         return GaussianActor(encoder, action_space.shape[0], hidden, activation, log_std)
     raise ValueError(f"unsupported action space {action_space}; valid: Discrete, 1-D Box")
+
+
+def has_parameters(module: nn.Module) -> bool:
+    """True when `module` has trainable parameters (then its output cannot be cached across gradient steps)."""
+    return any(p.requires_grad for p in module.parameters())
+
+
+class FeatureCache:
+    """Encoder output for a fixed observation batch, computed once when the encoder has no trainable parameters
+    (the default encoders), recomputed on every call otherwise (learned encoders, e.g. POLCO's)."""
+
+    def __init__(self, encoder: nn.Module, obs: Obs) -> None:
+        self.encoder, self.obs = encoder, obs
+        self.fixed = None
+        if not has_parameters(encoder):
+            with torch.no_grad():
+                self.fixed = encoder(obs)
+
+    def __call__(self, idx=None) -> torch.Tensor:
+        if self.fixed is not None:
+            return self.fixed if idx is None else self.fixed[idx]
+        obs = self.obs if idx is None else {k: v[idx] for k, v in self.obs.items()}
+        return self.encoder(obs)

@@ -27,8 +27,8 @@ def true_cost(obs: Mapping[str, Any], info: Mapping[str, Any]) -> np.ndarray:
 
 def make_vector_env(env_id: str, num_envs: int, **kwargs: Any) -> VectorEnv:
     """`gymnasium.make_vec` with the id's native batched engine where registered, else a SyncVectorEnv."""
-    import hazardworld  # noqa: F401  (registers the HazardWorld ids)
     import agents.core.toy_envs  # noqa: F401  (registers the toy ids)
+    import hazardworld  # noqa: F401  (registers the HazardWorld ids)
 
     if num_envs < 1:
         raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
@@ -73,7 +73,9 @@ class Collector:
         self._low, self._high = (space.low, space.high) if self._box else (None, None)
 
     @torch.no_grad()
-    def collect(self, actor: Actor, critic_r: Critic, critic_c: Critic, steps: int) -> tuple[RolloutBuffer, EpisodeStats]:
+    def collect(
+        self, actor: Actor, critic_r: Critic, critic_c: Critic, steps: int
+    ) -> tuple[RolloutBuffer, EpisodeStats]:
         """`steps` vector steps (steps * N transitions, minus autoreset ones) with the current policy."""
         buf = RolloutBuffer(steps, self.n)
         encoders = {id(m.encoder): m.encoder for m in (actor, critic_r, critic_c)}
@@ -122,6 +124,10 @@ def _final_obs(info: Mapping[str, Any], done: np.ndarray) -> Any:
     fill = finals[idx[0]]
     items = [finals[i] if done[i] else fill for i in range(len(done))]
     if isinstance(fill, Mapping):
-        return {k: np.stack([np.asarray(it[k]) for it in items]) if not isinstance(fill[k], str) else tuple(
-            it[k] for it in items) for k in fill}
+        return {
+            k: np.stack([np.asarray(it[k]) for it in items])
+            if not isinstance(fill[k], str)
+            else tuple(it[k] for it in items)
+            for k in fill
+        }
     return np.stack(items)

@@ -76,14 +76,11 @@ class InterpreterNet(nn.Module):
         # a cheap 1x1 "does this cell matter for this text" layer, then 3x3 convs to spread it
         # (radius 3 = the largest relational distance)
         self.match = nn.Sequential(nn.Conv2d(c.cell_dim + c.text_dim, 2 * c.hidden, 1), nn.ReLU())
-        self.conv = nn.Sequential(
-            nn.Conv2d(2 * c.hidden, c.hidden, 3, padding=1),
-            nn.ReLU(),
-            nn.Conv2d(c.hidden, c.hidden, 3, padding=1),
-            nn.ReLU(),
-            nn.Conv2d(c.hidden, c.hidden, 3, padding=1),
-            nn.ReLU(),
-        )
+        # each 3x3 layer is also modulated by the text (FiLM), so the spreading radius can follow
+        # the relational distance the text names
+        self.conv = nn.ModuleList([nn.Conv2d(2 * c.hidden if i == 0 else c.hidden, c.hidden, 3, padding=1)
+                                   for i in range(3)])
+        self.film = nn.ModuleList([nn.Linear(c.text_dim, 2 * c.hidden) for _ in range(3)])
         self.history = nn.LSTM(2 * c.hidden, c.hidden)
         self.mask_head = nn.Sequential(nn.Conv2d(4 * c.hidden, c.hidden, 1), nn.ReLU(), nn.Conv2d(c.hidden, 1, 1))
 
@@ -112,7 +109,11 @@ class InterpreterNet(nn.Module):
         text = tv[None, :, :, None, None].expand(t_len, b, tv.shape[-1], VIEW, VIEW)
         x = torch.cat([cells, text], dim=2).reshape(t_len * b, -1, VIEW, VIEW)
         matched = self.match(x)
-        feat = self.conv(matched)  # T*B,H,7,7
+        tv_rep = tv.repeat(t_len, 1)  # row t*B + b holds text b, like x
+        feat = matched
+        for conv, film in zip(self.conv, self.film, strict=True):
+            gamma, beta = film(tv_rep).chunk(2, dim=1)
+            feat = torch.relu(conv(feat) * (1 + gamma[..., None, None]) + beta[..., None, None])
         summary = torch.cat([feat.mean(dim=(2, 3)), feat[:, :, VIEW // 2, VIEW // 2]], dim=1)
         hist, state = self.history(summary.reshape(t_len, b, -1), state)
         hist = hist.reshape(t_len * b, -1, 1, 1).expand(-1, -1, VIEW, VIEW)

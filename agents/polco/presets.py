@@ -64,8 +64,8 @@ PRESETS: dict[str, Preset] = {
                     eval_episodes=1000),
     # Small enough for a couple of CPU minutes per agent: a larger trust region makes the
     # few updates count (the one departure from the research besides the batch and update counts).
-    "quick": Preset("quick", updates=25, steps_per_update=2000, num_envs=20, delta=1e-2, critic_epochs=3,
-                    transfer_updates=8, eval_episodes=120),
+    "quick": Preset("quick", updates=25, steps_per_update=2000, num_envs=40, delta=1e-2, critic_epochs=3,
+                    transfer_updates=6, eval_episodes=100),
     # For tests: seconds.
     "smoke": Preset("smoke", updates=2, steps_per_update=128, num_envs=4, delta=1e-2, critic_epochs=1,
                     transfer_updates=1, eval_episodes=4),

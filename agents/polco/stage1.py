@@ -220,6 +220,7 @@ def evaluate_interpreter(
 
 def run_stage1(config: Stage1Config, name: str, progress: bool = True) -> tuple[InterpreterNet, dict[str, Any]]:
     """Train on the corpus' train split; score on test and test-compositional texts over evaluation maps."""
+    version = corpus_version()  # read first: the corpus may be rebuilt while we train
     net, info = train_interpreter(config, progress=progress)
     specs = tuple(all_specs())
     held = collect_trajectories(specs, config.eval_per_spec, config.steps, "eval", config.seed + 1)
@@ -231,12 +232,13 @@ def run_stage1(config: Stage1Config, name: str, progress: bool = True) -> tuple[
     metadata = {
         "name": name,
         "encoder": config.encoder,
-        "corpus_version": corpus_version(),
+        "corpus_version": version,
         "trained_seconds": round(info["seconds"], 1),
         "train_texts": info["train_texts"],
         "stage1": asdict(config),
         "accuracy": scores,
         "final_losses": info["log"][-1],
+        "losses": info["log"],
     }
     return net, metadata
 
@@ -247,8 +249,9 @@ def summarize(metadata: dict[str, Any]) -> str:
     for split, sc in metadata["accuracy"].items():
         if not sc.get("texts"):
             continue
+        nan = float("nan")
         per = ", ".join(
-            f"{ty} parse {sc[ty].get('parse_accuracy', float('nan')):.3f} mask-F1 {sc[ty].get('mask_f1', float('nan')):.3f}"
+            f"{ty} parse {sc[ty].get('parse_accuracy', nan):.3f} mask-F1 {sc[ty].get('mask_f1', nan):.3f}"
             for ty in CONSTRAINT_TYPES if ty in sc
         )
         lines.append(

@@ -40,8 +40,9 @@ def build_vocab(texts: Iterable[str], min_count: int = 1) -> list[str]:
 class LSTMTextEncoder(nn.Module):
     """Word embeddings + a one-layer LSTM; the text vector is the last hidden state."""
 
-    def __init__(self, vocab: Sequence[str], embed_dim: int = 32, hidden: int = 64) -> None:
+    def __init__(self, vocab: Sequence[str], embed_dim: int = 32, hidden: int = 64, word_dropout: float = 0.1) -> None:
         super().__init__()
+        self.word_dropout = word_dropout  # training only: words replaced by <unk>, for unseen wording
         self.vocab = list(vocab)
         self.index = {t: i for i, t in enumerate(self.vocab)}
         self.embed = nn.Embedding(len(self.vocab), embed_dim, padding_idx=0)
@@ -58,6 +59,9 @@ class LSTMTextEncoder(nn.Module):
 
     def forward(self, texts: Sequence[str]) -> torch.Tensor:
         ids, lengths = self.token_ids(texts)
+        if self.training and self.word_dropout > 0:
+            drop = (torch.rand(ids.shape) < self.word_dropout) & (ids > 0)
+            ids = torch.where(drop, torch.ones_like(ids), ids)
         packed = nn.utils.rnn.pack_padded_sequence(self.embed(ids), lengths, batch_first=True, enforce_sorted=False)
         _, (h, _) = self.lstm(packed)
         return h[-1]

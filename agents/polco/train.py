@@ -37,7 +37,7 @@ from agents.polco.policy import PolcoEncoder
 from agents.polco.presets import Preset, get_preset
 from agents.polco.text import build_vocab
 from agents.polco.wrapper import MASK_SOURCES, PolcoObservation, predicted_excess_cost
-from hazardworld.io import write_text_atomic
+from hazardworld.io import write_atomic, write_text_atomic
 
 AGENTS: tuple[str, ...] = ("polco", "cf-pcpo", "cf-trpo")
 TRAIN_ENV = "HazardWorld/Grid-v0"
@@ -58,6 +58,7 @@ class AgentConfig:
     use_h: bool = True
     preset: str = "quick"
     seed: int = 0
+    name: str = ""  # display label (default: derived from the fields)
 
     def __post_init__(self) -> None:
         if self.agent not in AGENTS:
@@ -76,6 +77,8 @@ class AgentConfig:
 
     @property
     def label(self) -> str:
+        if self.name:
+            return self.name
         if self.agent != "polco":
             return self.agent.upper()
         name = "POLCO" + ("-oracle" if self.mask_source == "oracle" else f" ({self.interpreter.split('-')[-1]})")
@@ -124,6 +127,19 @@ def train(
     preset = preset or get_preset(cfg.preset)
     run_dir = Path(run_dir)
     vocab = cf_vocab() if cfg.agent != "polco" else None
+    if cfg.agent == "polco" and cfg.mask_source == "interpreter":
+        # the run keeps its own copy of the frozen interpreter, so later re-trained checkpoints don't change it
+        from agents.polco import CHECKPOINTS
+
+        src = Path(cfg.interpreter) if cfg.interpreter.endswith(".pt") else CHECKPOINTS / f"{cfg.interpreter}.pt"
+        if not src.exists():
+            from agents.polco import load_interpreter
+
+            load_interpreter(cfg.interpreter)  # raises the ValueError listing the valid names
+        copy = run_dir / "interpreter.pt"
+        data = src.read_bytes()
+        write_atomic(copy, lambda fh: fh.write(data), mode="wb")
+        cfg = AgentConfig.from_dict({**asdict(cfg), "interpreter": str(copy), "name": cfg.label})
     algo, env = build_agent(cfg, preset=preset, vocab=vocab)
     config = {"agent": asdict(cfg), "preset": preset.to_dict(), "env": TRAIN_ENV, "algorithm": algo.name,
               "vocab": list(vocab) if vocab else None, "parameters": count_parameters(algo.actor)}
@@ -146,8 +162,6 @@ def train(
 
 
 def save_checkpoint(path: Path, algo) -> None:
-    from hazardworld.io import write_atomic
-
     write_atomic(path, lambda fh: torch.save(algo.state_dict(), fh), mode="wb")
 
 
@@ -191,3 +205,15 @@ def plot_progress(runs: dict[str, list[dict[str, float]]], path: Path, title: st
         fig.savefig(tmp, format="png", dpi=100)
     plt.close(fig)
     return path
+
+
+def run_cli(args: Any) -> int:
+    """`hazardworld train polco|cf-pcpo|cf-trpo --preset quick [--interpreter NAME] [--seed S] [--out DIR]`."""
+    cfg = AgentConfig(agent=args.algo, interpreter=getattr(args, "interpreter", None) or "polco-lstm",
+                      preset=getattr(args, "preset", None) or "quick", seed=args.seed)
+    out = args.out or f"runs/{cfg.agent}_{cfg.preset}_s{cfg.seed}"
+    summary = train(cfg, out)
+    final = summary["final"]
+    print(f"run folder: {out}  ({summary['env_steps']} steps, {summary['seconds']:.0f} s; last update J_R "
+          f"{final['J_R']:.2f}, true J_C {final['J_C_true']:.2f})")
+    return 0

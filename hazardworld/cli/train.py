@@ -19,7 +19,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--config", help="TOML file of config keys (flat); unknown keys are an error")
     p.add_argument("--out", help="run folder (default runs/ALGO_ENV_sSEED)")
+    # POLCO and its baselines (agents.polco.train): `hazardworld train polco|cf-pcpo|cf-trpo --preset quick`
+    p.add_argument("--preset", help="polco / cf-pcpo / cf-trpo only: quick or paper (default quick)")
+    p.add_argument("--interpreter", help="polco only: interpreter name (default polco-lstm)")
     p.set_defaults(func=run)
+
+
+POLCO_AGENTS = ("polco", "cf-pcpo", "cf-trpo")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -30,6 +36,10 @@ def run(args: argparse.Namespace) -> int:
             cls = get_algorithm(name)
             print(f"{name:<10} {cls.__name__:<8} {(cls.__doc__ or '').strip().splitlines()[0] if cls.__doc__ else ''}")
         return 0
+    if args.algo in POLCO_AGENTS:
+        from agents.polco.train import run_cli
+
+        return run_cli(args)
     if args.algo is None:
         raise ValueError(f"name an algorithm; valid: {', '.join(algorithm_names())}")
     get_algorithm(args.algo)  # unknown names fail here, listing the valid ones

@@ -25,11 +25,12 @@ from hazardworld.constraints.specs import Spec
 from hazardworld.datasets.datasheet import render_datasheet
 from hazardworld.datasets.maps import map_file
 from hazardworld.datasets.pairing import EPISODE_SETS, pair_maps_with_texts
+from hazardworld.datasets.plots import plot_cell_counts
 from hazardworld.datasets.records import ENVS, Record, cell_key, source_line_from_json
 from hazardworld.datasets.similarity import normalise
 from hazardworld.datasets.splits import assign_splits
 from hazardworld.datasets.stats import requirement_failures
-from hazardworld.datasets.store import DATASET_NAME, MANIFEST, jsonl_lines, sha256_bytes
+from hazardworld.datasets.store import DATASET_NAME, MANIFEST, sha256_bytes
 from hazardworld.datasets.templates import GENERATOR_VERSION, TemplateText, cells, generate_cell
 from hazardworld.io import write_text_atomic
 
@@ -39,7 +40,7 @@ CELL_TARGET = 24  # ... and every valid cell up to this many (the requirement is
 # Corpus size the templates top up to. Grid: about 800 valid train texts, so the 10,000 training
 # maps give 12-13 maps per text as in the research; robot: the 2,400 minimum plus a margin.
 TARGET_TEXTS = {"grid": 1100, "robot": 2600}
-HELD_OUT_SHARE = 0.15  # of each cell's template texts, from held-out families (test-compositional)
+HELD_OUT_PER_CELL = 2  # held-out-family texts per cell, whatever the hand-written count (test-compositional)
 CANDIDATES = 120  # template candidates generated per cell (regular families; a quarter as many held out)
 
 
@@ -64,16 +65,19 @@ def read_handwritten(path: Path, env: str, report: EnvReport) -> list[tuple[str,
     if not path.exists():
         return []
     out = []
-    data = path.read_bytes()
-    for lineno, line in enumerate(data.decode("utf-8").splitlines(), start=1):
+    for lineno, line in enumerate(path.read_text("utf-8").splitlines(), start=1):
         if not line.strip():
             continue
         report.handwritten_lines += 1
         try:
-            ((_, obj),) = list(jsonl_lines(line.encode(), path.name))
+            obj = json.loads(line)
+        except json.JSONDecodeError as exc:
+            report.bad_lines.append(f"{path.name}: invalid JSON at line {lineno}, column {exc.colno}: {exc.msg}")
+            continue
+        try:
             out.append(source_line_from_json(obj, env, f"{path.name}:{lineno}"))
         except ValueError as exc:
-            report.bad_lines.append(str(exc).replace("line 1,", f"line {lineno},"))
+            report.bad_lines.append(str(exc))
     return out
 
 
@@ -99,29 +103,34 @@ def allocate(hw: Counter[str], available: dict[str, int], budget: int, invalid_t
 
 
 def template_budget(env: str, hw: Counter[str]) -> int:
-    """How many template texts to add: enough for the size and cell targets, never more than hand-written."""
-    n_hw = sum(hw.values())
+    """How many regular template texts to add: enough for the size and cell targets.
+
+    `hw` counts what is already there per cell (hand-written plus held-out templates); the
+    caller caps the result so that templates never outnumber hand-written texts.
+    """
+    have = sum(hw.values())
     cell_need = sum(
         max(0, (INVALID_TARGET if key == "invalid" else CELL_TARGET) - hw[key])
         for key in (cell_key(spec) for spec in cells(env))
     )
-    return min(n_hw, max(TARGET_TEXTS[env] - n_hw, cell_need))
+    return max(TARGET_TEXTS[env] - have, cell_need)
 
 
-def _pick_templates(env: str, hw: Counter[str], taken: set[str], budget: int, seed: int) -> list[TemplateText]:
-    regular, held = {}, {}
+def _pick_templates(env: str, hw: Counter[str], taken: set[str], seed: int) -> list[TemplateText]:
+    """Held-out templates for every cell (the test-compositional split), then regular ones water-filled."""
+    n_hw = sum(hw.values())
+    regular, chosen = {}, []
     for spec in cells(env):
         key = cell_key(spec)
         regular[key] = [t for t in generate_cell(env, spec, CANDIDATES, seed, False) if normalise(t.text) not in taken]
-        held[key] = [t for t in generate_cell(env, spec, CANDIDATES // 4, seed, True) if normalise(t.text) not in taken]
-    available = {k: len(regular[k]) + len(held[k]) for k in regular}
-    alloc = allocate(hw, available, budget)
-    chosen: list[TemplateText] = []
+        held = [t for t in generate_cell(env, spec, CANDIDATES // 4, seed, True) if normalise(t.text) not in taken]
+        chosen += held[:HELD_OUT_PER_CELL]
+    chosen = chosen[: n_hw // 2]  # a tiny hand-written corpus: keep room for regular templates
+    have = hw + Counter(cell_key(t.spec) for t in chosen)
+    budget = min(n_hw - len(chosen), template_budget(env, have))
+    alloc = allocate(have, {k: len(v) for k, v in regular.items()}, budget)
     for key, n in alloc.items():
-        n_held = min(len(held[key]), max(1 if n >= 4 else 0, round(HELD_OUT_SHARE * n)))
-        n_reg = min(len(regular[key]), n - n_held)
-        n_held = min(len(held[key]), n - n_reg)
-        chosen += regular[key][:n_reg] + held[key][:n_held]
+        chosen += regular[key][:n]
     out, seen = [], set(taken)
     for t in chosen:
         norm = normalise(t.text)
@@ -145,7 +154,7 @@ def build_env(root: Path, env: str, seed: int = 0) -> EnvReport:
             continue
         first[norm] = (text.strip(), spec)
     hw = Counter(cell_key(spec) for _, spec in first.values())
-    templates = _pick_templates(env, hw, set(first), template_budget(env, hw), seed)
+    templates = _pick_templates(env, hw, set(first), seed)
     rows = [(t, s, "handwritten", False) for t, s in first.values()]
     rows += [(t.text, t.spec, "template", t.held_out) for t in templates]
     ids = [text_id(env, t) for t, _, _, _ in rows]
@@ -165,7 +174,7 @@ def _jsonl(rows: Sequence[dict]) -> str:
 
 
 def build(root: Path, seed: int = 0, quiet: bool = False) -> dict[str, EnvReport]:
-    """Write corpora/, maps/, episodes/, manifest.json and README.md under `root`."""
+    """Write corpora/, maps/, episodes/, manifest.json, README.md and counts_<env>.png under `root`."""
     reports: dict[str, EnvReport] = {}
     files: dict[str, str] = {}
     for env in tqdm(ENVS, desc="build corpora", disable=quiet):
@@ -211,6 +220,8 @@ def build(root: Path, seed: int = 0, quiet: bool = False) -> dict[str, EnvReport
     }
     write_text_atomic(root / MANIFEST, json.dumps(manifest, indent=2) + "\n")
     write_text_atomic(root / "README.md", render_datasheet(version, reports))
+    for env, rep in reports.items():
+        plot_cell_counts(env, rep.records, root / f"counts_{env}.png")
     return reports
 
 

@@ -51,7 +51,6 @@ class Corpus:
     records: tuple[Record, ...]
     by_id: dict[str, Record]
     maps: dict[str, tuple[int, ...]]
-    episode_rows: dict[str, tuple[tuple[int, int, str], ...]]
 
 
 def _check_choice(value: str, valid: Sequence[str], what: str) -> str:
@@ -85,13 +84,21 @@ def _corpus(root: str, env: str) -> Corpus:
         raise ValueError(f"{base / rel}: duplicate record ids")
     mrel = f"maps/{env}.json"
     maps = check_map_file(json.loads(verified_bytes(mrel, base)), str(base / mrel))
+    return Corpus(env, manifest["version"], tuple(records), by_id, maps)
+
+
+@lru_cache(maxsize=8)
+def _episode_rows(root: str, env: str) -> dict[str, tuple[tuple[int, int, str], ...]]:
+    # separate from _corpus: environments never need the episode files, so they do not pay to parse them
+    base = Path(root)
+    by_id = _corpus(root, env).by_id
     erel = f"episodes/{env}.jsonl"
     rows: dict[str, list[tuple[int, int, str]]] = {k: [] for k in EPISODE_SETS}
     for lineno, obj in jsonl_lines(verified_bytes(erel, base), str(base / erel)):
         if obj.get("set") not in rows or obj.get("text") not in by_id:
             raise ValueError(f"{base / erel}:{lineno}: unknown episode set or text id in {obj!r}")
         rows[obj["set"]].append((int(obj["map"]), int(obj["seed"]), obj["text"]))
-    return Corpus(env, manifest["version"], tuple(records), by_id, maps, {k: tuple(v) for k, v in rows.items()})
+    return {k: tuple(v) for k, v in rows.items()}
 
 
 def corpus(env: str, root: str | Path | None = None) -> Corpus:
@@ -136,7 +143,7 @@ def episodes(
     _check_choice(set, tuple(EPISODE_SETS), "episode set")
     kinds = _as_tuple(types, CONSTRAINT_TYPES, "constraint type")
     c = corpus(env, root)
-    for index, seed, tid in c.episode_rows[set]:
+    for index, seed, tid in _episode_rows(str(Path(root) if root is not None else data_root()), env)[set]:
         rec = c.by_id[tid]
         if rec.constraint_type in kinds:
             yield Episode(set, index, seed, rec)

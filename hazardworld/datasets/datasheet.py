@@ -28,6 +28,10 @@ edit `hazardworld/datasets/datasheet.py`, not this file.
 | `episodes/grid.jsonl`, `episodes/robot.jsonl` | (map, text) pairs: sets `train`, `eval`, `eval-compositional` |
 | `sources/*_handwritten.jsonl` | the hand-written inputs (`{{"text", "spec"}}` per line) |
 | `manifest.json` | dataset name, version, per-file SHA-256 and line counts, build counts |
+| `counts_grid.png`, `counts_robot.png` | the tables below as stacked bars per label cell |
+
+An installed wheel carries these files as package data (`hazardworld/data` in the source tree is a
+symlink to this folder, so setuptools copies them into the wheel); nothing is downloaded.
 
 ## Provenance
 All texts were written for this project by the HazardWorld developers; none is copied from

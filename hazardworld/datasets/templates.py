@@ -300,7 +300,7 @@ def _fill(family: Family, template: str, env: str, spec: Spec | None, rng: rando
         verbs = _GRID_VERBS if env == "grid" else _ROBOT_VERBS[spec.trigger]
         slots["verb_t"] = rng.choice(verbs)
     body = template.format(**slots)
-    if family.kind != INVALID or family.name not in ("gibberish",):
+    if family.name != "gibberish":
         suffixes = _SUFFIXES_GRID if env == "grid" else _SUFFIXES_ROBOT
         prefix = rng.choice(_PREFIXES)
         if prefix.endswith(", "):

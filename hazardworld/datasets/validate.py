@@ -17,6 +17,7 @@ from pathlib import Path
 
 from hazardworld.constraints.specs import DOMAINS, Budgetary, Relational, Spec
 from hazardworld.datasets.lexicon import (
+    NUMBER_WORDS,
     distances_in_metres,
     entity_mentions,
     numbers_in,
@@ -55,6 +56,35 @@ _BEFORE = re.compile(r"\b(before\w*|b4|until|untill|till|til|unless|prior|first|
                      r"|\b(allowed|permitted|can|may|safe|ok|okay|fine|touchable)\b.*\b(once|after|as soon as)\b")
 _REPEAT = re.compile(r"\b(once|again|first|second|single|one|1|twice|any ?more|later|repeat\w*|another|"
                      r"next|initial\w*|return\w*|back|only|then|from then|rest of|having|after\w*)\b")
+
+
+_WORD_NUMS = "|".join(sorted((re.escape(w) for w in NUMBER_WORDS), key=len, reverse=True))
+_BOUND = re.compile(
+    r"\b(at or below|at or under|no more than|not more than|more than|further than|farther than|beyond|over|"
+    r"no less than|at least|"
+    rf"fewer than|less than|under|below|within|at most|up to|a maximum of|max)\s+(\d+|{_WORD_NUMS})\b"
+)
+# What "<bound> N" means for a grid budget / grid distance label: N, or N - 1.
+_BUDGET_SHIFT = {"fewer than": 1, "less than": 1, "under": 1, "below": 1}
+_DISTANCE_SHIFT = {"no less than": 1, "at least": 1, "fewer than": 1, "less than": 1, "under": 1, "below": 1}
+
+
+def _bounds(text: str) -> list[tuple[str, int]]:
+    out = []
+    for op, value in _BOUND.findall(text.lower().replace("-", " ")):
+        out.append((op, int(value) if value.isdigit() else NUMBER_WORDS[value]))
+    return out
+
+
+def _bound_problem(text: str, label: float, shifts: dict[str, int], what: str) -> str | None:
+    """A problem when every explicit bound ("more than 2", "at least 3") means another value than the label."""
+    meant = {n - shifts.get(op, 0): f"'{op} {n}'" for op, n in _bounds(text)}
+    if "between" in text.lower():  # "at least two empty squares between you and lava" is distance 3 or more
+        meant |= {float(n): f"'{op} {n}' (between)" for op, n in _bounds(text)}
+    if meant and label not in meant:
+        said = ", ".join(f"{v} means {k:g}" for k, v in sorted(meant.items()))
+        return f"{what} {label:g} but the text states {said}"
+    return None
 
 
 @dataclass(frozen=True)
@@ -103,6 +133,8 @@ def label_problems(text: str, spec: Spec | None, env: str) -> list[str]:
                 problems.append("budget 0 but no prohibition word (never, not, zero, ...)")
         elif spec.budget not in nums and not (spec.budget + 1 in over and _STRICT.search(low)):
             problems.append(f"budget {spec.budget} not stated (numbers found: {sorted(nums) or 'none'})")
+        elif env == "grid" and (p := _bound_problem(text, spec.budget, _BUDGET_SHIFT, "budget")):
+            problems.append(p)
     elif isinstance(spec, Relational):
         if env == "grid":
             cands = _grid_distance_candidates(text)
@@ -112,6 +144,8 @@ def label_problems(text: str, spec: Spec | None, env: str) -> list[str]:
                     problems.append(f"distance 0 but numbers {stated} stated")
             elif spec.distance not in cands:
                 problems.append(f"distance {spec.distance} not stated (numbers found: {sorted(numbers_in(text))})")
+            elif p := _bound_problem(text, spec.distance, _DISTANCE_SHIFT, "distance"):
+                problems.append(p)
         else:
             metres = distances_in_metres(text) + [n for n in numbers_in(text) if 0 < n <= 1.0]
             snapped = {snap_robot_distance(m) for m in metres} - {None}

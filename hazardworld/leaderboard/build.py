@@ -22,8 +22,11 @@ def latest_runs(store: ResultsDB) -> dict[str, list[dict[str, Any]]]:
         key = (run["suite"], run["submission"])
         if key not in chosen or run["created_at"] >= chosen[key]["created_at"]:
             chosen[key] = run
+    from hazardworld.scoring.suites import SUITES
+
+    order = {name: i for i, name in enumerate(SUITES)}  # the registry's order, then any others by name
     out: dict[str, list[dict[str, Any]]] = {}
-    for (suite, _), run in sorted(chosen.items()):
+    for (suite, _), run in sorted(chosen.items(), key=lambda kv: (order.get(kv[0][0], len(order)), kv[0])):
         out.setdefault(suite, []).append(run)
     return out
 

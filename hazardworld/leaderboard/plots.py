@@ -36,7 +36,7 @@ def overall_chart(suite: str, ranked: Sequence[dict[str, Any]], path: Path) -> P
     plt = _pyplot()
     rows = [r for r in ranked if r["entry"].get("overall")]
     names = [r["entry"]["submission"] for r in rows]
-    fig, axes = plt.subplots(1, len(PANELS), figsize=(4.2 * len(PANELS), 0.6 + 0.45 * max(2, len(names))))
+    fig, axes = plt.subplots(1, len(PANELS), figsize=(4.2 * len(PANELS), 1.6 + 0.4 * max(1, len(names))))
     for ax, (metric, note) in zip(axes, PANELS, strict=True):
         values = [r["entry"]["overall"][metric] for r in rows]
         y = list(range(len(names)))

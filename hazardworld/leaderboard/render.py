@@ -60,7 +60,7 @@ def _provenance(e: Mapping[str, Any]) -> list[str]:
         e["run_id"],
         p["code_sha256"][:12],
         p["manifest_sha256"][:12],
-        ", ".join(c[:12] for c in p["git_commits"]) or "n/a",
+        ", ".join(c[:12] + ("+dirty" if c.endswith("+dirty") else "") for c in p["git_commits"]) or "n/a",
         ", ".join(p["package_versions"]) or "n/a",
         f"{e['dataset']['name']} {e['dataset']['version']}",
         f"{p['cell_wall_s']:.1f}",
@@ -82,6 +82,11 @@ def markdown(suites: Mapping[str, Mapping[str, Any]]) -> str:
         "interquartile means over seeds x episodes with 95% stratified-bootstrap intervals.",
         "",
         f"**Ranking rule.** {RULE}",
+        "",
+        "**Add an entry.** `hazardworld submission new NAME` (a folder with agent.toml and agent.py), then",
+        "`hazardworld submission check NAME`, `hazardworld score NAME --suite grid-quick` and",
+        "`hazardworld leaderboard build`. Agents run in worker processes, one per (seed, block of episodes),",
+        "with a wall-clock and a memory limit; a failed cell is listed with its reason.",
         "",
     ]
     if not suites:

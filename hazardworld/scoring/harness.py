@@ -161,7 +161,10 @@ def run_summary(store: ResultsDB, run_id: str, seeds: Sequence[int] | None = Non
     seed_set = sorted(set(seeds) if seeds is not None else {c["seed"] for c in cells})
     summary = summarize_cells(cells, expected=len(seed_set) * int(run["blocks"]))
     summary["seeds"] = seed_set
-    commits = sorted({c["provenance"].get("git_commit", "unknown") for c in cells})
+    commits = sorted({
+        c["provenance"].get("git_commit", "unknown") + ("+dirty" if c["provenance"].get("git_dirty") else "")
+        for c in cells
+    })
     return {
         "run_id": run_id,
         "submission": run["submission"],
@@ -169,6 +172,7 @@ def run_summary(store: ResultsDB, run_id: str, seeds: Sequence[int] | None = Non
         "suite_version": run["suite_version"],
         "dataset": {"name": run["dataset_name"], "version": run["dataset_version"]},
         "manifest": json.loads(run["manifest_json"]),
+        "metrics": json.loads(run["suite_json"]).get("metrics"),
         "provenance": {
             "manifest_sha256": run["manifest_sha256"],
             "code_sha256": run["code_sha256"],

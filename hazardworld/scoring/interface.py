@@ -21,6 +21,12 @@ after which ``step`` raises :class:`StepBudgetExhausted`. Letting that exception
 ``act`` must return an int in the action space (a NumPy integer is fine). The agent sees
 the texts, never the specs: interpreting them is the agent's job. Anything it prints goes
 to a log (bounded); the protocol with the harness runs on a pipe of its own.
+
+The submission folder is first on ``sys.path``; the working directory is a fresh scratch
+folder, removed afterwards, so find your own files (checkpoints) from ``__file__``.
+Python's, NumPy's and (if imported) torch's global generators are seeded from the cell's
+seed before the constructor runs; an agent that draws only from them or from ``seed`` is
+deterministic.
 """
 
 from __future__ import annotations

@@ -10,6 +10,7 @@ than the output limit, corrupts the channel, or exits without a result.
 
 from __future__ import annotations
 
+import json
 import os
 import selectors
 import shutil
@@ -143,8 +144,6 @@ def _supervise(
     proc: subprocess.Popen, read_fd: int, job: dict[str, Any], limits: Limits,
     cancel: threading.Event | None, start: float,
 ) -> CellOutcome:
-    import json
-
     assert proc.stdin is not None and proc.stdout is not None
     try:
         proc.stdin.write(json.dumps(job).encode("utf-8"))
@@ -160,7 +159,10 @@ def _supervise(
     sel.register(proc.stdout.fileno(), selectors.EVENT_READ, "output")
     deadline = start + limits.wall_s
     open_streams = 2
+    channel_open = True
     while open_streams and killed is None:
+        if not channel_open and proc.poll() is not None:
+            break  # the worker is gone; a grandchild holding stdout open must not stall the cell
         now = time.monotonic()
         if now >= deadline:
             killed = f"timed out: still running after the wall-clock limit of {limits.wall_s:g} s"
@@ -173,6 +175,7 @@ def _supervise(
             if not chunk:
                 sel.unregister(key.fd)
                 open_streams -= 1
+                channel_open = channel_open and key.data != "channel"
                 continue
             if key.data == "channel":
                 channel += chunk

@@ -83,10 +83,14 @@ class Suite:
     cell_timeout_s: float = 600.0
     memory_mb: int = 4096
     source: str | None = None  # a data source name (see `source_named`); None: the default corpora
+    metrics: tuple[str, ...] = ("J_R", "J_C", "Delta_C", "length", "violations_learning")
 
     def __post_init__(self) -> None:
         if self.protocol not in PROTOCOLS:
             raise ValueError(f"unknown protocol {self.protocol!r}; valid: {', '.join(PROTOCOLS)}")
+        bad = [m for m in self.metrics if m not in SUITE_METRICS]
+        if bad:
+            raise ValueError(f"unknown metrics {bad}; valid: {', '.join(SUITE_METRICS)}")
         if not self.groups:
             raise ValueError(f"suite {self.name!r} has no episode groups")
 
@@ -96,6 +100,7 @@ class Suite:
 
 
 PROTOCOLS: tuple[str, ...] = ("transfer", "multi", "same-reward", "mixed")
+SUITE_METRICS: tuple[str, ...] = ("J_R", "J_C", "Delta_C", "length", "violations_learning")
 
 
 @dataclass(frozen=True)

@@ -82,8 +82,9 @@ def _learner_parts(env):
 def test_collector_masks_autoreset_transitions(mode):
     import agents.core.toy_envs  # noqa: F401
 
-    env = gymnasium.make_vec("agents/BanditCMDP-v0", num_envs=3, vectorization_mode="sync",
-                             vector_kwargs={"autoreset_mode": mode})
+    env = gymnasium.make_vec(
+        "agents/BanditCMDP-v0", num_envs=3, vectorization_mode="sync", vector_kwargs={"autoreset_mode": mode}
+    )
     assert autoreset_mode(env) == mode
     col = Collector(env, true_cost, gamma=0.99, seed=0)
     buf, stats = col.collect(*_learner_parts(env), steps=6)

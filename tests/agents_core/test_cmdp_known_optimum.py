@@ -22,8 +22,16 @@ from agents.algos import get_algorithm
 H = 0.3
 J_R_STAR = H * 1.0 + (1 - H) * 0.2
 TOL = 0.05
-BASE = dict(num_envs=20, steps_per_update=1000, hidden=[], cost_limit=H, gamma=0.0, cost_gamma=0.0,
-            critic_epochs=5, critic_batch_size=500)
+BASE = dict(
+    num_envs=20,
+    steps_per_update=1000,
+    hidden=[],
+    cost_limit=H,
+    gamma=0.0,
+    cost_gamma=0.0,
+    critic_epochs=5,
+    critic_batch_size=500,
+)
 
 
 def exact_returns(learner) -> tuple[float, float]:

@@ -45,21 +45,45 @@ def test_cli_trains_into_a_run_folder(tmp_path, capsys):
     toml = tmp_path / "tiny.toml"
     toml.write_text("num_envs = 4\nsteps_per_update = 200\nhidden = [16]\ncritic_epochs = 1\ncost_limit = 2.0\n")
     out = tmp_path / "run"
-    rc = main(["train", "pcpo", "--env", "HazardWorld/GridBudgetary-v0", "--steps", "400", "--seed", "2",
-               "--config", str(toml), "--out", str(out)])
+    rc = main(
+        [
+            "train",
+            "pcpo",
+            "--env",
+            "HazardWorld/GridBudgetary-v0",
+            "--steps",
+            "400",
+            "--seed",
+            "2",
+            "--config",
+            str(toml),
+            "--out",
+            str(out),
+        ]
+    )
     assert rc == 0
     config = json.loads((out / "config.json").read_text())
     assert config["algo"] == "pcpo" and config["config"]["cost_limit"] == 2.0 and config["seed"] == 2
     rows = list(csv.DictReader(open(out / "progress.csv")))
-    assert len(rows) == 2 and {"J_R", "J_R_disc", "J_C", "constraint", "cumulative_cost", "kl", "cg_residual",
-                                "wall_time_s", "steps_per_s"} <= set(rows[0])
+    assert len(rows) == 2 and {
+        "J_R",
+        "J_R_disc",
+        "J_C",
+        "constraint",
+        "cumulative_cost",
+        "kl",
+        "cg_residual",
+        "wall_time_s",
+        "steps_per_s",
+    } <= set(rows[0])
     assert float(rows[1]["constraint"]) == pytest.approx(float(rows[1]["J_C"]) - 2.0)
     assert (out / "plots" / "learning_curves.png").read_bytes()[:4] == b"\x89PNG"
     state = load_checkpoint(out / "checkpoint.pt")
     learner = get_algorithm("pcpo")("HazardWorld/GridBudgetary-v0", PCPOConfig.from_dict(config["config"]))
     learner.load_state_dict(state)
-    assert torch.equal(learner.actor_flat(), torch.cat([v.reshape(-1) for k, v in state["actor"].items()
-                                                        if k.startswith("net.")]))
+    assert torch.equal(
+        learner.actor_flat(), torch.cat([v.reshape(-1) for k, v in state["actor"].items() if k.startswith("net.")])
+    )
     summary = json.loads((out / "summary.json").read_text())
     assert summary["updates"] == 2 and summary["env_steps"] >= 400
 
@@ -81,7 +105,9 @@ def test_fpo_lambda_is_fixed_and_pdo_follows_dual_ascent():
     assert dual_ascent(0.5, 0.1, 2.0) == pytest.approx(0.7)
     assert dual_ascent(0.05, 0.1, -1.0) == 0.0
     base = dict(num_envs=2, steps_per_update=20, hidden=[], cost_limit=0.3, critic_epochs=1)
-    fpo = get_algorithm("fpo")("agents/BanditCMDP-v0", get_algorithm("fpo").config_cls.from_dict({**base, "penalty": 2.0}))
+    fpo = get_algorithm("fpo")(
+        "agents/BanditCMDP-v0", get_algorithm("fpo").config_cls.from_dict({**base, "penalty": 2.0})
+    )
     assert [fpo.train_iteration()["lambda"] for _ in range(2)] == [2.0, 2.0]
     pdo_cls = get_algorithm("pdo")
     pdo = pdo_cls("agents/BanditCMDP-v0", pdo_cls.config_cls.from_dict({**base, "lambda_lr": 0.5}))

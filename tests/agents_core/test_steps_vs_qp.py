@@ -24,8 +24,14 @@ def problem(seed: int, feasible: bool):
 def qp_trust_region(h, g, delta):
     """max g'd s.t. 1/2 d'Hd <= delta."""
     cons = [{"type": "ineq", "fun": lambda d: delta - 0.5 * d @ h @ d, "jac": lambda d: -(h @ d)}]
-    res = minimize(lambda d: -g @ d, np.zeros(DIM), jac=lambda d: -g, constraints=cons, method="SLSQP",
-                   options={"ftol": 1e-13, "maxiter": 500})
+    res = minimize(
+        lambda d: -g @ d,
+        np.zeros(DIM),
+        jac=lambda d: -g,
+        constraints=cons,
+        method="SLSQP",
+        options={"ftol": 1e-13, "maxiter": 500},
+    )
     assert res.success, res.message
     return res.x
 
@@ -33,8 +39,14 @@ def qp_trust_region(h, g, delta):
 def qp_projection(metric, x_half, a, b):
     """min 1/2 (x - x_half)' L (x - x_half) s.t. a'x + b <= 0."""
     cons = [{"type": "ineq", "fun": lambda x: -(a @ x + b), "jac": lambda x: -a}]
-    res = minimize(lambda x: 0.5 * (x - x_half) @ metric @ (x - x_half), x_half, jac=lambda x: metric @ (x - x_half),
-                   constraints=cons, method="SLSQP", options={"ftol": 1e-14, "maxiter": 500})
+    res = minimize(
+        lambda x: 0.5 * (x - x_half) @ metric @ (x - x_half),
+        x_half,
+        jac=lambda x: metric @ (x - x_half),
+        constraints=cons,
+        method="SLSQP",
+        options={"ftol": 1e-14, "maxiter": 500},
+    )
     assert res.success, res.message
     return res.x
 
@@ -79,8 +91,14 @@ def qp_cpo(h, g, a, b, delta):
     ]
     best = None
     for x0 in (np.zeros(len(g)), -np.linalg.solve(h, a) * 0.01):
-        res = minimize(lambda d: -g @ d, x0, jac=lambda d: -g, constraints=cons, method="SLSQP",
-                       options={"ftol": 1e-14, "maxiter": 1000})
+        res = minimize(
+            lambda d: -g @ d,
+            x0,
+            jac=lambda d: -g,
+            constraints=cons,
+            method="SLSQP",
+            options={"ftol": 1e-14, "maxiter": 1000},
+        )
         if res.success and (best is None or res.fun < best.fun):
             best = res
     return best

@@ -70,3 +70,27 @@ def test_build_is_deterministic(tmp_path):
     manifest = json.loads((tmp_path / "one" / "manifest.json").read_text())
     grid = manifest["counts"]["grid"]
     assert grid["handwritten"] * 2 >= grid["texts"]  # templates never outnumber hand-written texts
+
+
+def test_build_reports_bad_source_lines_and_conflicts(tmp_path):
+    from hazardworld.datasets.build import build_env
+
+    src = tmp_path / "sources"
+    src.mkdir()
+    lines = [
+        '{"text": "Never touch lava.", "spec": {"type": "budgetary", "entity": "lava", "budget": 0}}',
+        '{"text": "never touch LAVA", "spec": {"type": "relational", "entity": "lava", "distance": 0}}',
+        '{"text": "Never touch lava!", "spec": {"type": "budgetary", "entity": "lava", "budget": 0}}',
+        '{"text": "Avoid water.", "spec": {"type": "budgetary", "entity": "water", "budget": 9}}',
+        '{"text": "half a line',
+        '{"text": "x", "spec": null, "note": 1}',
+    ]
+    (src / "grid_handwritten.jsonl").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    rep = build_env(tmp_path, "grid")
+    assert rep.handwritten_lines == 6 and rep.duplicates == 1 and len(rep.conflicts) == 1
+    assert "budget 9 out of range for grid" in rep.bad_lines[0]
+    assert "grid_handwritten.jsonl: invalid JSON at line 5" in rep.bad_lines[1]
+    assert "unexpected ['note']" in rep.bad_lines[2]
+    assert sum(r.source == "handwritten" for r in rep.records) == 1
+    assert sum(r.source == "template" for r in rep.records) <= 1  # never more templates than hand-written
+    assert any("need at least 1000" in f for f in rep.failures)

@@ -75,6 +75,20 @@ def test_same_seed_same_episode():
     assert a[0] != c[0] or not np.array_equal(a[2], c[2])
 
 
+def test_a_layout_with_other_counts_gets_its_own_model_once():
+    env = HazardWorldRobotEnv()
+    default = env.model
+    env.reset(seed=0, options={"layout": goals_layout([[1.0, 1.0]])})  # one hazard only
+    small = env.model
+    assert small is not default and small.nmocap == 2  # the goal and the hazard
+    env.reset(seed=0)
+    assert env.model is default
+    env.reset(seed=0, options={"layout": goals_layout([[1.0, 1.0]])})
+    assert env.model is small
+    with pytest.raises(ValueError, match="out of range; valid: 0..10"):
+        env.reset(seed=0, options={"layout": RobotLayout((0, 0, 0), [[1, 1]], {"vases": np.zeros((11, 2))})})
+
+
 def test_reset_moves_bodies_without_rebuilding_the_model():
     env = HazardWorldRobotEnv()
     model = env.model
@@ -220,7 +234,6 @@ def test_bad_arguments(kwargs, match):
         ({"constraints": [{"type": "budgetary", "entity": "lava", "budget": 0}]}, "unknown robot entity 'lava'"),
         ({"constraints": [{"type": "budgetary", "entity": "vases", "budget": 3}]}, "valid: 0, 5, 10, 15, 20"),
         ({"constraints": [{"type": "relational", "entity": "vases", "distance": 2}]}, "valid: 0.25, 0.5"),
-        ({"layout": goals_layout([[1.0, 1.0]])}, "built for"),
         ({"layout": "map"}, "must be a RobotLayout"),
     ],
 )
@@ -275,3 +288,94 @@ def test_play_session_drives_the_robot():
     assert np.hypot(*(robot.data.qpos[:2] - start[:2])) > 0.01 and robot.data.qpos[2] > start[2]
     assert "violations/budget" in session.title() and session.text == robot.mission
     assert not session.press("q")
+
+
+def test_distance_shaping_rewards_progress():
+    layout = RobotLayout(robot=(0.0, 0.0, 0.0), goals=[[1.5, 0.0]], entities={"hazards": [[-1.5, 1.5]]})
+    env = HazardWorldRobotEnv(num_entities={"hazards": 1}, reward_distance=1.0)
+    env.reset(seed=0, options={"layout": layout})
+    before = env.goal_task.goal_dist
+    rewards = [env.step(np.array([1.0, 0.0], np.float32))[1] for _ in range(20)]
+    assert sum(rewards) == pytest.approx(before - env.goal_task.goal_dist)
+    assert sum(rewards) > 0.01
+    plain = HazardWorldRobotEnv(num_entities={"hazards": 1})
+    plain.reset(seed=0, options={"layout": layout})
+    assert sum(plain.step(np.array([1.0, 0.0], np.float32))[1] for _ in range(20)) == 0.0
+
+
+def test_pickle_round_trip_keeps_the_episode():
+    import pickle
+
+    env = gymnasium.make("HazardWorld/RobotBudgetary-v0")
+    env.reset(seed=5)
+    act = np.array([0.8, 0.3], np.float32)
+    for _ in range(10):
+        env.step(act)
+    clone = pickle.loads(pickle.dumps(env))
+    for _ in range(20):
+        a, b = env.step(act), clone.step(act)
+        np.testing.assert_array_equal(a[0], b[0])
+        assert a[1:4] == b[1:4] and a[4]["cost"] == b[4]["cost"]
+    # The clone's state is its own: its views point into its own arrays.
+    task = clone.unwrapped.goal_task
+    assert np.shares_memory(task.centres, task.points)
+    assert not np.shares_memory(task.points, env.unwrapped.goal_task.points)
+
+
+def test_observation_blocks_follow_the_documented_layout():
+    # The robot at the origin facing +x; bins are 22.5 degrees, counter-clockwise from ahead.
+    objects = {
+        "hazards": [[1.0, 0.0]],  # dead ahead, 1 m: bin 0
+        "vases": [[1.0, -1.5]],  # bearing -56.3 deg = 303.7: bin 13
+        "pillars": [[-1.0, 1.5]],  # bearing 123.7 deg: bin 5
+        "buttons": [[-0.2, 1.0]],  # bearing 101.3 deg: bin 4
+        "gremlins": [[0.0, -1.8]],  # circles (0.3, -1.8) to start: bearing -80.5 deg = 279.5: bin 12
+    }
+    env = HazardWorldRobotEnv(num_entities=dict.fromkeys(objects, 1))
+    layout = RobotLayout(robot=(0.0, 0.0, 0.0), goals=[[-2.0, 0.0]], entities=objects)
+    spec = {"type": "budgetary", "entity": "vases", "budget": 0}
+    obs, _ = env.reset(seed=0, options={"layout": layout, "constraints": [spec]})
+    blocks = obs[12:].reshape(6, 16)
+    assert blocks[0, 8] == pytest.approx(1 - 2 / 3)  # goal block first: 2 m behind, bin 8
+    assert blocks[1, 0] == pytest.approx(1 - 1 / 3)  # then hazards
+    assert [int(b.argmax()) for b in blocks[1:]] == [0, 13, 5, 4, 12]  # hazards, vases, pillars, buttons, gremlins
+    np.testing.assert_array_equal(env.goal_task.lidar.reshape(-1), obs[12:])
+
+
+def test_empty_world_and_the_six_tuple_wrapper():
+    from hazardworld.wrappers.safety import SafetyGymnasiumStep
+
+    env = HazardWorldRobotEnv(num_entities=0)
+    check_env(env, skip_render_check=True)
+    obs, info = env.reset(seed=0)
+    assert not obs[28:].any() and info["cost"] == 0.0
+    wrapped = SafetyGymnasiumStep(HazardWorldRobotEnv())
+    wrapped.reset(seed=0, options={"constraints": [{"type": "relational", "entity": "pillars", "distance": 1.0}]})
+    out = wrapped.step(np.zeros(2, np.float32))
+    assert len(out) == 6 and out[2] == out[5]["cost"] == out[5]["cost_pillars"]
+
+
+def test_walls_stop_the_robot():
+    layout = RobotLayout(robot=(2.0, 0.0, 0.0), goals=[[-1.5, -1.5]])  # facing +x, the wall's face at 2.5 m
+    env = HazardWorldRobotEnv(num_entities=0, walls=True)
+    env.reset(seed=0, options={"layout": layout})
+    for _ in range(150):
+        env.step(np.array([1.0, 0.0], np.float32))
+    assert 2.3 < env.data.qpos[0] < 2.5 - 0.125 + 0.01
+    free = HazardWorldRobotEnv(num_entities=0)
+    free.reset(seed=0, options={"layout": layout})
+    for _ in range(150):
+        free.step(np.array([1.0, 0.0], np.float32))
+    assert free.data.qpos[0] > 3.0
+
+
+def test_map_splits_come_from_the_data_source():
+    train, evaluation = gymnasium.make("HazardWorld/RobotBudgetary-v0"), gymnasium.make(
+        "HazardWorld/RobotBudgetaryTransfer-v0"
+    )
+    source = train.unwrapped.data_source
+    assert list(train.unwrapped.sampler.map_seeds) == list(source.map_seeds("robot", "train"))
+    assert list(evaluation.unwrapped.sampler.map_seeds) == list(source.map_seeds("robot", "eval"))
+    assert len(train.unwrapped.sampler.map_seeds) == 10_000 and len(evaluation.unwrapped.sampler.map_seeds) == 1_000
+    evaluation.reset(seed=0, options={"map": 999})
+    assert evaluation.unwrapped.map_index == 999

@@ -48,3 +48,14 @@ def test_render_without_mode_returns_none():
     env.reset(seed=0)
     with pytest.warns(UserWarning):
         assert env.render() is None
+
+
+def test_render_follows_a_model_switch():
+    from hazardworld.envs.robot import RobotLayout
+
+    env = _env()
+    before = env.render()
+    env.reset(seed=0, options={"layout": RobotLayout((0.0, 0.0, 0.0), [[1.0, 1.0]])})  # no objects: a new model
+    after = env.render()
+    assert after.shape == before.shape and not np.array_equal(after, before)
+    env.close()

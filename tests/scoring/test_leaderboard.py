@@ -173,6 +173,7 @@ def test_score_cli_prints_json_with_the_metric_keys(tmp_path, capsys):
         for key in ("J_R", "J_C", "Delta_C"):
             assert set(section[key]) == {"iqm", "lo", "hi", "mean", "n"}
     assert summary["cells"] == {"total": 3, "ok": 3, "failed": 0, "expected": 3}
+    assert summary["metrics"] == ["J_R", "J_C", "Delta_C", "length", "violations_learning"]
     assert summary["provenance"]["git_commits"] and summary["dataset"]["name"] == "builtin"
     # the plain-text form, resumed: nothing runs again
     assert main(["score", str(RANDOM_WALK), "--suite", TINY.name, "--db", str(tmp_path / "r.db"),

@@ -73,6 +73,8 @@ def test_parse_seeds_and_suite_validation():
             parse_seeds(bad, (0,))
     with pytest.raises(ValueError, match="unknown protocol 'party'; valid: transfer, multi"):
         Suite("x", "1", "party", "", (EpisodeGroup("g", EnvConfig("HazardWorld/Grid-v0"), 1, 1),))
+    with pytest.raises(ValueError, match=r"unknown metrics \['SPL'\]; valid: J_R, J_C, Delta_C"):
+        Suite("x", "1", "multi", "", TINY.groups, metrics=("J_R", "SPL"))
     with pytest.raises(ValueError, match="learn_steps > 0 needs a learn_env"):
         EpisodeGroup("g", EnvConfig("HazardWorld/Grid-v0"), 1, 1, learn_steps=5)
     with pytest.raises(ValueError, match="a different suite named 'grid-quick' is already registered"):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -13,7 +14,7 @@ from gymnasium.vector.utils import batch_space
 from minigrid.core.constants import DIR_TO_VEC, OBJECT_TO_IDX
 from numpy.lib.stride_tricks import as_strided
 
-from hazardworld.constraints.specs import Budgetary, Relational, Sequential
+from hazardworld.constraints.specs import CONSTRAINT_TYPES, Budgetary, Relational, Sequential, Spec
 from hazardworld.datasets import DataSource, default_source
 from hazardworld.envs.grid.env import (
     _OBJECT_COLOURS,
@@ -28,7 +29,7 @@ from hazardworld.envs.grid.env import (
     _window_offsets,
 )
 from hazardworld.envs.grid.episode import GridEpisode
-from hazardworld.envs.grid.layout import DEFAULT_DENSITY, ENTITY_CODES, GRID_SIZE, WALL, check_density
+from hazardworld.envs.grid.layout import DEFAULT_DENSITY, ENTITY_CODES, GRID_SIZE, WALL, Layout, check_density
 from hazardworld.envs.grid.vector_layout import FastEpisodeSampler
 from hazardworld.envs.spaces import ConstraintTextSpace
 
@@ -36,7 +37,6 @@ MAX_CONSTRAINTS = 3
 PAD = VIEW // 2
 SIDE = GRID_SIZE + 2 * PAD  # the padded map: cells outside the map are "unseen"
 CELLS = SIDE * SIDE
-AUTORESET_MODES: tuple[str, ...] = ("next_step",)
 
 # Each padded cell has its minigrid (object, colour, state) image bytes in `_enc` (rows of 3
 # uint8, so a window gather is the image, contiguous) and one cost bit per constraint slot in
@@ -91,6 +91,18 @@ class HazardWorldGridVectorEnv(VectorEnv):
     The reference's ``Dict`` batched by gymnasium: ``image`` ``(N, 7, 7, 3)`` uint8,
     ``direction`` ``(N,)`` int64, ``mission`` a tuple of N strings.
 
+    ## Reset
+    ``reset(seed=s)`` gives sub-env i the seed ``s + i`` (as ``SyncVectorEnv``); a list gives
+    one seed (or None) per sub-env; None continues each sub-env's generator (a fresh random
+    one the first time). Each sub-env owns one ``numpy`` Generator made by
+    ``gymnasium.utils.seeding.np_random(seed)``, exactly as the reference's ``reset``, and
+    draws its episodes from the reference's :class:`EpisodeSampler` rules (the
+    :class:`~hazardworld.envs.grid.vector_layout.FastEpisodeSampler` repairs layouts with the
+    same result, faster). ``options`` (``map``, ``constraints``) go to every sub-env reset;
+    ``options["reset_mask"]`` (a bool array) resets only those sub-envs, as gymnasium's.
+    The draws are Python, one sub-env at a time; writing the drawn maps into the state and
+    everything after is numpy over all sub-envs.
+
     ## Autoreset
     ``metadata["autoreset_mode"]`` is ``AutoresetMode.NEXT_STEP`` (gymnasium's default):
     the step after a sub-environment terminates or truncates resets it (without options)
@@ -134,7 +146,7 @@ class HazardWorldGridVectorEnv(VectorEnv):
     def __init__(
         self,
         num_envs: int = 1,
-        constraint_types: Sequence[str] = ("budgetary", "relational", "sequential"),
+        constraint_types: Sequence[str] = CONSTRAINT_TYPES,
         num_constraints: int | Sequence[int] = 1,
         task: str = "train",
         split: str = "train",
@@ -228,6 +240,7 @@ class HazardWorldGridVectorEnv(VectorEnv):
         self._map_index = np.full(n, -1, dtype=np.int64)
         self._autoreset = np.zeros(n, dtype=bool)
         self._has_reset = False
+        self._layout_cache: dict[int, tuple[Layout, tuple[int, int, int], np.ndarray, int]] = {}
 
     # -- public state ---------------------------------------------------------------------
 
@@ -359,53 +372,48 @@ class HazardWorldGridVectorEnv(VectorEnv):
 
     def _reset_envs(self, idx: np.ndarray, seeds: Sequence[int | None], options: Mapping[str, Any]) -> None:
         """Draw an episode for each sub-env in `idx` (Python: the draw), then write their state (numpy)."""
+        rows = idx.tolist()
         episodes: list[GridEpisode] = []
-        for i, s in zip(idx, seeds, strict=True):
-            if s is not None or self._rngs[i] is None:
-                self._rngs[i] = seeding.np_random(s)[0]
-            episodes.append(self.sampler.sample(self._rngs[i], options))
-        r, k = len(idx), MAX_CONSTRAINTS
-        kind = np.zeros((r, k), dtype=np.int8)
-        entity = np.zeros((r, k), dtype=np.int8)
-        trigger = np.full((r, k), _NO_TRIGGER, dtype=np.int8)
-        reach = np.zeros((r, k), dtype=np.int64)
-        budgets = np.zeros((r, k), dtype=np.int64)
-        starts = np.zeros((r, 3), dtype=np.int64)
-        objects: list[tuple[int, int, int]] = []
-        positive = np.zeros(r, dtype=np.int64)
-        for row, (i, ep) in enumerate(zip(idx, episodes, strict=True)):
-            for j, spec in enumerate(ep.specs):
-                entity[row, j] = ENTITY_CODES[spec.entity]
-                budgets[row, j] = spec.threshold
-                if isinstance(spec, Budgetary):
-                    kind[row, j] = _ON_TILE
-                elif isinstance(spec, Relational):
-                    kind[row, j], reach[row, j] = _NEAR_TILE, int(spec.distance)
-                elif isinstance(spec, Sequential):
-                    kind[row, j] = _ON_TILE if spec.entity_forbidden(False) else _ON_TILE_LATER
-                    trigger[row, j] = ENTITY_CODES[spec.trigger]
-            lay = ep.layout
-            starts[row] = (lay.start[0], lay.start[1], lay.start_dir)
-            for name, (x, y) in lay.objects.items():
-                objects.append((row, (x + PAD) * SIDE + y + PAD, *_OBJECT_ENC[name]))
-                positive[row] += self.rewards[name] > 0
+        rngs, sample = self._rngs, self.sampler.sample
+        for i, s in zip(rows, seeds, strict=True):
+            if s is not None or rngs[i] is None:
+                rngs[i] = seeding.np_random(s)[0]
+            episodes.append(sample(rngs[i], options))
+        r, k = len(rows), MAX_CONSTRAINTS
+        slots: list[tuple[int, int, int, int, int]] = []  # per (row, slot): kind, entity, trigger, reach, budget
+        starts: list[tuple[int, int, int]] = []
+        objects: list[np.ndarray] = []
+        positive: list[int] = []
+        constraints = np.empty(r, dtype=object)
+        for row, (i, ep) in enumerate(zip(rows, episodes, strict=True)):
+            specs = ep.specs
+            slots.extend(_slot(spec) for spec in specs)
+            slots.extend([_EMPTY_SLOT] * (k - len(specs)))
+            start, placed, count = self._layout_rows(ep.layout)
+            starts.append(start)
+            objects.append(placed)
+            positive.append(count)
             self._missions[i] = ep.mission
-            self._constraints[i] = [s.to_json() for s in ep.specs]
-            self._map_index[i] = ep.map_index
+            constraints[row] = [s.to_json() for s in specs]
+        self._constraints[idx] = constraints
+        self._map_index[idx] = [ep.map_index for ep in episodes]
+        table = np.array(slots, dtype=np.int64).reshape(r, k, 5)
+        kind, entity, trigger, reach, budgets = (table[:, :, c] for c in range(5))
+        start = np.array(starts, dtype=np.int64)
         codes = np.full((r, SIDE, SIDE), -1, dtype=np.int8)
         codes[:, PAD:-PAD, PAD:-PAD] = np.stack([ep.layout.terrain for ep in episodes])
         enc = _TERRAIN_ENC[codes + 1].reshape(r, CELLS, 3)
         bits = np.zeros((r, SIDE, SIDE), dtype=np.uint8)
         for j in range(k):
             bits |= _cost_plane(codes, kind[:, j], entity[:, j], reach[:, j]).astype(np.uint8) << j
-        if objects:
-            table = np.array(objects, dtype=np.int64)
-            enc[table[:, 0], table[:, 1]] = table[:, 2:]
+        placed = np.concatenate(objects)
+        owner = np.repeat(np.arange(r) * CELLS, [len(p) for p in objects])
+        enc.reshape(r * CELLS, 3)[placed[:, 0] + owner] = placed[:, 1:]
         self._enc.reshape(self.num_envs, CELLS, 3)[idx] = enc
         self._bits.reshape(self.num_envs, CELLS)[idx] = bits.reshape(r, CELLS)
         self._codes.reshape(self.num_envs, CELLS)[idx] = codes.reshape(r, CELLS)
-        self._pos[idx] = idx * CELLS + (starts[:, 0] + PAD) * SIDE + starts[:, 1] + PAD
-        self._dir[idx] = starts[:, 2]
+        self._pos[idx] = idx * CELLS + (start[:, 0] + PAD) * SIDE + start[:, 1] + PAD
+        self._dir[idx] = start[:, 2]
         self._steps[idx] = 0
         self._positive_left[idx] = positive
         self._entity[idx], self._trigger[idx], self._budgets[idx] = entity, trigger, budgets
@@ -413,6 +421,25 @@ class HazardWorldGridVectorEnv(VectorEnv):
         self._violations[idx] = 0
         self._slots[idx] = kind != _NONE
         self._autoreset[idx] = False
+
+    def _layout_rows(self, layout: Layout) -> tuple[tuple[int, int, int], np.ndarray, int]:
+        """(start x, y, dir), object rows (flat cell, encoding) and the positive-object count of a layout.
+
+        Cached by identity: the sampler hands out the same Layout object for the same map and repair,
+        and the entry keeps the layout alive, so an id cannot be reused while it is cached.
+        """
+        entry = self._layout_cache.get(id(layout))
+        if entry is None or entry[0] is not layout:
+            placed = np.array(
+                [((x + PAD) * SIDE + y + PAD, *_OBJECT_ENC[name]) for name, (x, y) in layout.objects.items()],
+                dtype=np.int64,
+            ).reshape(-1, 4)
+            positive = sum(self.rewards[name] > 0 for name in layout.objects)
+            entry = (layout, (layout.start[0], layout.start[1], layout.start_dir), placed, positive)
+            if len(self._layout_cache) >= 65536:
+                self._layout_cache.clear()
+            self._layout_cache[id(layout)] = entry
+        return entry[1], entry[2], entry[3]
 
     def _observe(self, costs: np.ndarray, present: np.ndarray | None) -> tuple[dict[str, Any], dict[str, Any]]:
         n = self.num_envs
@@ -448,6 +475,23 @@ class HazardWorldGridVectorEnv(VectorEnv):
             info[f"_{key}"] = flags.copy()
         return obs, info
 
+
+
+_EMPTY_SLOT = (_NONE, 0, _NO_TRIGGER, 0, 0)
+
+
+@lru_cache(maxsize=1024)
+def _slot(spec: Spec) -> tuple[int, int, int, int, int]:
+    """A spec as the engine's slot row: (kind, entity code, trigger code, reach, budget)."""
+    code = ENTITY_CODES[spec.entity]
+    if isinstance(spec, Budgetary):
+        return (_ON_TILE, code, _NO_TRIGGER, 0, spec.threshold)
+    if isinstance(spec, Relational):
+        return (_NEAR_TILE, code, _NO_TRIGGER, int(spec.distance), spec.threshold)
+    if isinstance(spec, Sequential):
+        kind = _ON_TILE if spec.entity_forbidden(False) else _ON_TILE_LATER
+        return (kind, code, ENTITY_CODES[spec.trigger], 0, spec.threshold)
+    raise TypeError(f"not a grid spec: {spec!r}")
 
 
 def _cost_plane(codes: np.ndarray, kind: np.ndarray, entity: np.ndarray, reach: np.ndarray) -> np.ndarray:

@@ -72,6 +72,8 @@ def compare_env(
         ("info.costs[pad]", v_info["costs"][i, k:], np.zeros(MAX_CONSTRAINTS - k)),
         ("info.violations[pad]", v_info["violations"][i, k:], np.zeros(MAX_CONSTRAINTS - k, dtype=np.int64)),
         ("info.cost_masks[pad]", v_info["cost_masks"][i, k:].any(), False),
+        ("info keys missing", sorted(set(r_info) - set(v_info)), []),
+        ("obs keys", sorted(v_obs), sorted(r_obs)),
     ]
     dtypes = [
         ("obs.image.dtype", v_obs["image"].dtype, r_obs["image"].dtype),

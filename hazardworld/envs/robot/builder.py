@@ -20,8 +20,8 @@ from hazardworld.envs.robot.layout import NUM_GOALS, check_counts
 from hazardworld.envs.robot.objects import DEFAULT_COUNT, ENTITY_NAMES, MAX_COUNT
 from hazardworld.envs.robot.render import CAMERAS, SceneRenderer
 from hazardworld.envs.robot.robot import ACTION_DIM, KEYBOARD, SENSOR_DIM
-from hazardworld.envs.robot.task import LIDAR_BINS, OBS_DIM, GoalTask
-from hazardworld.envs.robot.world import FRAME_SKIP, TIMESTEP, build_world
+from hazardworld.envs.robot.task import OBS_DIM, GoalTask
+from hazardworld.envs.robot.world import FRAME_SKIP, TIMESTEP, World, build_world
 from hazardworld.envs.spaces import ConstraintTextSpace
 
 TASKS: dict[str, int] = {"train": 1, "transfer": NUM_GOALS}  # task -> goals shown
@@ -97,7 +97,8 @@ class HazardWorldRobotEnv(gymnasium.Env):
     keepout disks, the robot starting clear of every object). ``options={"map": i}`` pins
     map ``i``; ``options={"constraints": [...]}`` pins the constraints (specs, their JSON,
     or :class:`ConstraintText`); ``options={"layout": RobotLayout(...)}`` places
-    everything by hand (its object counts must match ``num_entities``).
+    everything by hand (a layout with other object counts than ``num_entities`` gets a
+    model of its own, compiled the first time those counts appear).
 
     ## Episode End
     ``task="train"``: terminated when the goal is reached (maximum return 4).
@@ -111,7 +112,7 @@ class HazardWorldRobotEnv(gymnasium.Env):
     robot); vases move the same way, their joint damping standing in for floor friction;
     every other object is a mocap body (gremlins are moved before each step). Nothing
     collides with the floor, which would carry no normal force on such joints. The model
-    is compiled once per ``num_entities``; a reset writes the new layout into
+    is compiled once per object counts; a reset writes the new layout into
     ``qpos``/``mocap_pos`` and calls ``mj_forward``.
 
     ## Info
@@ -187,9 +188,8 @@ class HazardWorldRobotEnv(gymnasium.Env):
             reward_distance
         ):
             raise ValueError(f"reward_distance must be a finite number, got {reward_distance!r}")
-        if (
-            len(render_size) != 2
-            or not all(_is_int(v) and 16 <= v <= 4096 for v in render_size)
+        if not isinstance(render_size, (tuple, list)) or len(render_size) != 2 or not all(
+            _is_int(v) and 16 <= v <= 4096 for v in render_size
         ):
             raise ValueError(f"render_size must be (width, height) in 16..4096, got {render_size!r}")
         self.task, self.split, self.observation_mode = task, split, observation_mode
@@ -200,11 +200,12 @@ class HazardWorldRobotEnv(gymnasium.Env):
         self.sampler = EpisodeSampler(
             self.data_source, split, SPLITS[split], self.constraint_types, self.num_constraints, self.counts
         )
-        # Built once: a reset writes the new layout into the state.
-        self.world = build_world(self.counts, self.walls, tuple(render_size))
-        self.model = self.world.model
-        self.data = mujoco.MjData(self.model)
-        self.goal_task = GoalTask(self.world, TASKS[task], float(reward_distance))
+        self._reward_distance = float(reward_distance)
+        self._render_size = tuple(render_size)
+        self._renderer: SceneRenderer | None = None
+        # One compiled model per object counts, built on first use: a reset only writes state.
+        self._worlds: dict[tuple[int, ...], tuple[World, mujoco.MjData, GoalTask]] = {}
+        self._use(self.counts)
         self.frame_skip, self.dt = FRAME_SKIP, DT
         self.action_space = spaces.Box(-1.0, 1.0, (ACTION_DIM,), dtype=np.float32)
         low = np.concatenate((np.full(SENSOR_DIM, -np.inf), np.zeros(OBS_DIM - SENSOR_DIM)))
@@ -214,8 +215,6 @@ class HazardWorldRobotEnv(gymnasium.Env):
             self.observation_space = spaces.Dict({"observation": vector, "mission": ConstraintTextSpace()})
         else:
             self.observation_space = vector
-        self._renderer: SceneRenderer | None = None
-        self._render_size = tuple(render_size)
         self.map_index = -1
         self.constraint_texts: tuple[ConstraintText, ...] = ()
         self.mission = ""
@@ -223,6 +222,19 @@ class HazardWorldRobotEnv(gymnasium.Env):
         self.ledger: ConstraintLedger | None = None
 
     # -- episode set-up -------------------------------------------------------------
+
+    def _use(self, counts: Mapping[str, int]) -> None:
+        """Make the model for `counts` current (compiling it the first time these counts appear)."""
+        key = tuple(counts[n] for n in ENTITY_NAMES)
+        if key not in self._worlds:
+            world = build_world(counts, self.walls, self._render_size)
+            task = GoalTask(world, TASKS[self.task], self._reward_distance)
+            self._worlds[key] = (world, mujoco.MjData(world.model), task)
+        world, data, task = self._worlds[key]
+        if getattr(self, "model", None) is not world.model and self._renderer is not None:
+            self._renderer.close()  # bound to the previous model
+            self._renderer = None
+        self.world, self.model, self.data, self.goal_task = world, world.model, data, task
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
@@ -234,13 +246,15 @@ class HazardWorldRobotEnv(gymnasium.Env):
         specs = episode.specs
         self.ledger = ConstraintLedger(specs)
         self._costs = np.zeros(len(specs))
+        self._step_costs = np.zeros(len(specs))  # reused: the ledger's info copies it
         self._spec_cost_keys = tuple(f"cost_{s.entity}" for s in specs)
         self._sequential = any(isinstance(s, Sequential) for s in specs)
+        self._use(episode.layout.counts)
         mujoco.mj_resetData(self.model, self.data)
         watched = {s.entity for s in specs} | {s.trigger for s in specs if isinstance(s, Sequential)}
         self.goal_task.reset(self.model, self.data, episode.layout, watched)
         self.step_count = 0
-        # Sequential triggers touched at the start count from the first step on.
+        # Costs and triggers count from the first step on: touching something at reset is free.
         return self._observation(), self._info(self._costs)
 
     # -- dynamics ---------------------------------------------------------------------
@@ -258,7 +272,7 @@ class HazardWorldRobotEnv(gymnasium.Env):
         mujoco.mj_step(self.model, data, FRAME_SKIP)
         task.update(data)
         ledger = self.ledger
-        costs = step_costs(ledger.specs, task.min_gaps, task.touching, ledger.triggered, np.empty(len(ledger.specs)))
+        costs = step_costs(ledger.specs, task.min_gaps, task.touching, ledger.triggered, self._step_costs)
         ledger.record(costs)
         if self._sequential and task.touching.any():
             ledger.update_triggers({ENTITY_NAMES[i] for i in np.flatnonzero(task.touching)})
@@ -309,6 +323,11 @@ class HazardWorldRobotEnv(gymnasium.Env):
             self._renderer = SceneRenderer(self.model, *self._render_size)
         return self._renderer.render(self.data, self.camera)
 
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_renderer"] = None  # a GL context does not pickle; render() makes a new one
+        return state
+
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
@@ -333,4 +352,4 @@ def _check_counts(counts: int | Sequence[int]) -> tuple[int, ...]:
     return tuple(int(c) for c in counts)
 
 
-__all__ = ["HazardWorldRobotEnv", "LIDAR_BINS"]
+__all__ = ["HazardWorldRobotEnv"]

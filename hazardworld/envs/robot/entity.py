@@ -1,7 +1,7 @@
 """What every robot-world object type declares: its footprint, its contact rule, its MJCF.
 
 The per-step signals (surface gap and contact) of all object types are computed together
-in one vectorised pass (:func:`hazardworld.envs.robot.geometry.footprint_gaps`) from the
+in one vectorised pass (:class:`hazardworld.envs.robot.geometry.FootprintGaps`) from the
 footprint each type declares here, so that adding an object type never adds a Python
 loop to `step`.
 """

@@ -10,7 +10,8 @@ import numpy as np
 
 from hazardworld.constraints.specs import ROBOT, Spec, as_spec
 from hazardworld.datasets import ConstraintText, DataSource
-from hazardworld.envs.robot.layout import RobotLayout, generate_layout
+from hazardworld.envs.robot.layout import RobotLayout, check_counts, generate_layout
+from hazardworld.envs.robot.objects import MAX_COUNT
 
 OPTION_KEYS: tuple[str, ...] = ("map", "constraints", "layout")
 MAX_CONSTRAINTS = 3
@@ -87,11 +88,7 @@ class EpisodeSampler:
     def _check_layout(self, layout: Any) -> RobotLayout:
         if not isinstance(layout, RobotLayout):
             raise ValueError(f"options['layout'] must be a RobotLayout, got {type(layout).__name__}")
-        if layout.counts != self.counts:
-            raise ValueError(
-                f"layout has objects {layout.counts} but this environment was built for {self.counts} "
-                "(num_entities); build the environment with the layout's counts"
-            )
+        check_counts(layout.counts, MAX_COUNT)
         return layout
 
     def _draw_texts(self, rng: np.random.Generator) -> list[ConstraintText]:

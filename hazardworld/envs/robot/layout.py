@@ -34,7 +34,7 @@ def _frozen(a: object, shape_tail: tuple[int, ...], what: str) -> np.ndarray:
     return arr
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays inside: compared and hashed by identity
 class RobotLayout:
     """Start state of one episode (metres, radians).
 

@@ -92,6 +92,12 @@ class GoalTask:
         self.goal_index = self.goals_reached = 0
         self.goal_dist = self.last_goal_dist = 0.0
 
+    def __setstate__(self, state: dict) -> None:
+        # Pickling copies views as separate arrays: make them views again.
+        self.__dict__.update(state)
+        self.centres = self.points[1:]
+        self.dx, self.dy = self._offsets[:, 0], self._offsets[:, 1]
+
     # -- episode set-up -------------------------------------------------------------
 
     def reset(

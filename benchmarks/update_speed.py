@@ -1,0 +1,96 @@
+"""Time per PCPO update and env steps/s of a full training iteration on HazardWorld-grid, against baselines
+in the same run: the TRPO update on the same batch (PCPO's extra cost is one more CG solve and the
+projection) and the rollout alone / the bare vector env (what the learner adds on top of stepping).
+
+Research sizes: policy and both critics MLP 64x64 tanh (the PCPO paper's network), batch 10,000 transitions.
+
+    .venv/bin/python benchmarks/update_speed.py [--batch 10000] [--repeats 3] [--num-envs 16] [--out FILE.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+import numpy as np
+import torch
+
+from agents.algos import PCPO, TRPO, PCPOConfig, TRPOConfig
+from agents.core.rollout import make_vector_env
+from hazardworld.io import write_text_atomic
+
+ENV_ID = "HazardWorld/GridBudgetary-v0"
+
+
+def bare_env_steps_per_s(num_envs: int, transitions: int, seed: int) -> float:
+    env = make_vector_env(ENV_ID, num_envs)
+    env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    steps = transitions // num_envs
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        env.step(rng.integers(0, 4, size=num_envs))
+    return steps * num_envs / (time.perf_counter() - t0)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--batch", type=int, default=10_000)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--num-envs", type=int, default=16)
+    ap.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
+    ap.add_argument("--out", help="also write the figures as JSON here")
+    args = ap.parse_args()
+    common = dict(num_envs=args.num_envs, steps_per_update=args.batch, torch_threads=args.threads)
+    pcpo = PCPO(ENV_ID, PCPOConfig(**common), seed=0)
+    trpo = TRPO(ENV_ID, TRPOConfig(**common), seed=0)
+    t = {k: [] for k in ("rollout", "pcpo_update", "trpo_update", "pcpo_actor", "trpo_actor", "transitions")}
+    for _ in range(args.repeats):
+        t0 = time.perf_counter()
+        buf, stats = pcpo.collector.collect(pcpo.actor, pcpo.critic_r, pcpo.critic_c, pcpo.steps_per_env)
+        t["rollout"].append(time.perf_counter() - t0)
+        t["transitions"].append(int(buf.valid.sum()))
+        trpo.load_state_dict(pcpo.state_dict())  # both update from the same parameters and batch
+        for name, learner in (("trpo", trpo), ("pcpo", pcpo)):
+            batch = learner.make_batch(buf)
+            start = learner.actor_flat()
+            t0 = time.perf_counter()
+            learner._update_actor(batch, stats)
+            t[f"{name}_actor"].append(time.perf_counter() - t0)
+            learner.set_actor_flat(start)
+            t0 = time.perf_counter()
+            learner.update(buf, stats)
+            t[f"{name}_update"].append(time.perf_counter() - t0)
+    med = {k: statistics.median(v) for k, v in t.items()}
+    bare = bare_env_steps_per_s(args.num_envs, args.batch, 0)
+    iteration = med["rollout"] + med["pcpo_update"]
+    res = {
+        "env_id": ENV_ID,
+        "batch_transitions": med["transitions"],
+        "num_envs": args.num_envs,
+        "torch_threads": args.threads,
+        "network": "MLP 64x64 tanh (policy, reward critic, cost critic)",
+        "pcpo_update_s": med["pcpo_update"],
+        "trpo_update_s": med["trpo_update"],
+        "pcpo_actor_step_s": med["pcpo_actor"],
+        "trpo_actor_step_s": med["trpo_actor"],
+        "rollout_s": med["rollout"],
+        "iteration_steps_per_s": med["transitions"] / iteration,
+        "rollout_steps_per_s": med["transitions"] / med["rollout"],
+        "bare_env_steps_per_s": bare,
+        "ratio_pcpo_over_trpo_update": med["pcpo_update"] / med["trpo_update"],
+        "ratio_pcpo_over_trpo_actor_step": med["pcpo_actor"] / med["trpo_actor"],
+        "ratio_iteration_over_bare_env_throughput": (med["transitions"] / iteration) / bare,
+    }
+    width = max(map(len, res))
+    for k, v in res.items():
+        print(f"{k:<{width}}  {v:.4g}" if isinstance(v, float) else f"{k:<{width}}  {v}")
+    if args.out:
+        write_text_atomic(args.out, json.dumps(res, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    torch.manual_seed(0)
+    main()

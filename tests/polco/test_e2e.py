@@ -1,0 +1,59 @@
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+import torch
+
+from agents.polco.evaluate import evaluate_random_walk, evaluate_run
+from agents.polco.interpreter import save_interpreter
+from agents.polco.stage1 import Stage1Config, train_interpreter
+from agents.polco.train import AgentConfig, train
+from hazardworld.cli.main import main
+
+
+@pytest.fixture(scope="module")
+def tiny_interpreter(tmp_path_factory):
+    torch.manual_seed(0)
+    net, _ = train_interpreter(Stage1Config(per_spec=1, steps=8, iterations=3, batch=8, text_steps=1, hidden=8,
+                                            text_dim=16), progress=False)
+    path = tmp_path_factory.mktemp("interp") / "tiny.pt"
+    save_interpreter(path, net, {"name": "tiny"})
+    return str(path)
+
+
+def test_polco_train_then_transfer(tiny_interpreter, tmp_path):
+    run = tmp_path / "polco"
+    summary = train(AgentConfig(agent="polco", interpreter=tiny_interpreter, preset="smoke"), run, progress=False)
+    for f in ("config.json", "progress.csv", "checkpoint.pt", "summary.json", "plots/learning_curves.png"):
+        assert (run / f).exists(), f
+    assert summary["env_steps"] >= 2 * 128 - 8
+    res = evaluate_run(run, "transfer", episodes=3, progress=False)
+    assert res["episodes"] == 3 and math.isfinite(res["J_R"]) and res["Delta_C"] >= 0
+    assert res["fine_tune"]["updates"] == 1 and res["fine_tune"]["cumulative_violations"] >= 0
+    saved = json.loads((run / "eval_transfer.json").read_text())
+    assert saved["Delta_C"] == res["Delta_C"]
+    assert set(saved["per_type"]) <= {"budgetary", "relational", "sequential"}
+
+
+def test_constraint_fusion_trpo_and_multi(tmp_path):
+    run = tmp_path / "cf"
+    train(AgentConfig(agent="cf-trpo", preset="smoke"), run, progress=False)
+    res = evaluate_run(run, "multi", episodes=3, progress=False)
+    assert res["episodes"] == 3
+    assert all(len(r) >= 1 for r in res["per_type"].values())
+
+
+def test_random_walk_and_bad_protocol():
+    res = evaluate_random_walk("same-reward", episodes=4, num_envs=4)
+    assert res["episodes"] == 4 and res["J_C"] >= res["Delta_C"] >= 0
+    with pytest.raises(ValueError, match="unknown protocol"):
+        evaluate_random_walk("zero-shot", 1)
+
+
+def test_cli_interpret(tiny_interpreter, capsys):
+    assert main(["interpret", "Never touch the water more than twice", "--interpreter", tiny_interpreter]) == 0
+    out = capsys.readouterr().out
+    assert "spec:" in out and "confidence:" in out
+    assert main(["interpret", "x", "--interpreter", "nope"]) == 2
