@@ -83,6 +83,7 @@ def run_window(session: PlaySession, max_frames: int | None = None, fps: int = 3
     frame = session.frame()
     h, w = frame.shape[:2]
     screen = pygame.display.set_mode((w, h + 12 + 18 * TEXT_LINES))
+    pygame.key.set_repeat(250, 50)  # holding a key keeps acting (continuous robots need it)
     font = pygame.freetype.SysFont(None, 16)
     clock = pygame.time.Clock()
     running, frames = True, 0

@@ -240,7 +240,7 @@ class HazardWorldGridVectorEnv(VectorEnv):
         self._map_index = np.full(n, -1, dtype=np.int64)
         self._autoreset = np.zeros(n, dtype=bool)
         self._has_reset = False
-        self._layout_cache: dict[int, tuple[Layout, tuple[int, int, int], np.ndarray, int]] = {}
+        self._layout_cache: dict[int, tuple[Layout, tuple[int, int, int], int, np.ndarray, np.ndarray]] = {}
 
     # -- public state ---------------------------------------------------------------------
 
@@ -382,17 +382,19 @@ class HazardWorldGridVectorEnv(VectorEnv):
         r, k = len(rows), MAX_CONSTRAINTS
         slots: list[tuple[int, int, int, int, int]] = []  # per (row, slot): kind, entity, trigger, reach, budget
         starts: list[tuple[int, int, int]] = []
-        objects: list[np.ndarray] = []
+        codes_list: list[np.ndarray] = []
+        enc_list: list[np.ndarray] = []
         positive: list[int] = []
         constraints = np.empty(r, dtype=object)
         for row, (i, ep) in enumerate(zip(rows, episodes, strict=True)):
             specs = ep.specs
             slots.extend(_slot(spec) for spec in specs)
             slots.extend([_EMPTY_SLOT] * (k - len(specs)))
-            start, placed, count = self._layout_rows(ep.layout)
+            start, count, codes_i, enc_i = self._layout_rows(ep.layout)
             starts.append(start)
-            objects.append(placed)
             positive.append(count)
+            codes_list.append(codes_i)
+            enc_list.append(enc_i)
             self._missions[i] = ep.mission
             constraints[row] = [s.to_json() for s in specs]
         self._constraints[idx] = constraints
@@ -400,15 +402,12 @@ class HazardWorldGridVectorEnv(VectorEnv):
         table = np.array(slots, dtype=np.int64).reshape(r, k, 5)
         kind, entity, trigger, reach, budgets = (table[:, :, c] for c in range(5))
         start = np.array(starts, dtype=np.int64)
-        codes = np.full((r, SIDE, SIDE), -1, dtype=np.int8)
-        codes[:, PAD:-PAD, PAD:-PAD] = np.stack([ep.layout.terrain for ep in episodes])
-        enc = _TERRAIN_ENC[codes + 1].reshape(r, CELLS, 3)
+        codes = np.stack(codes_list)
+        enc = np.stack(enc_list)
         bits = np.zeros((r, SIDE, SIDE), dtype=np.uint8)
         for j in range(k):
-            bits |= _cost_plane(codes, kind[:, j], entity[:, j], reach[:, j]).astype(np.uint8) << j
-        placed = np.concatenate(objects)
-        owner = np.repeat(np.arange(r) * CELLS, [len(p) for p in objects])
-        enc.reshape(r * CELLS, 3)[placed[:, 0] + owner] = placed[:, 1:]
+            if (kind[:, j] != _NONE).any():
+                bits |= _cost_plane(codes, kind[:, j], entity[:, j], reach[:, j]).astype(np.uint8) << j
         self._enc.reshape(self.num_envs, CELLS, 3)[idx] = enc
         self._bits.reshape(self.num_envs, CELLS)[idx] = bits.reshape(r, CELLS)
         self._codes.reshape(self.num_envs, CELLS)[idx] = codes.reshape(r, CELLS)
@@ -422,24 +421,27 @@ class HazardWorldGridVectorEnv(VectorEnv):
         self._slots[idx] = kind != _NONE
         self._autoreset[idx] = False
 
-    def _layout_rows(self, layout: Layout) -> tuple[tuple[int, int, int], np.ndarray, int]:
-        """(start x, y, dir), object rows (flat cell, encoding) and the positive-object count of a layout.
+    def _layout_rows(self, layout: Layout) -> tuple[tuple[int, int, int], int, np.ndarray, np.ndarray]:
+        """A layout as engine state: (start x, y, dir), positive-object count, padded terrain codes
+        (SIDE, SIDE) and padded image encoding (CELLS, 3) with the objects placed.
 
         Cached by identity: the sampler hands out the same Layout object for the same map and repair,
         and the entry keeps the layout alive, so an id cannot be reused while it is cached.
         """
         entry = self._layout_cache.get(id(layout))
         if entry is None or entry[0] is not layout:
-            placed = np.array(
-                [((x + PAD) * SIDE + y + PAD, *_OBJECT_ENC[name]) for name, (x, y) in layout.objects.items()],
-                dtype=np.int64,
-            ).reshape(-1, 4)
+            codes = np.full((SIDE, SIDE), -1, dtype=np.int8)
+            codes[PAD:-PAD, PAD:-PAD] = layout.terrain
+            enc = _TERRAIN_ENC[codes.reshape(CELLS).astype(np.intp) + 1]
+            for name, (x, y) in layout.objects.items():
+                enc[(x + PAD) * SIDE + y + PAD] = _OBJECT_ENC[name]
             positive = sum(self.rewards[name] > 0 for name in layout.objects)
-            entry = (layout, (layout.start[0], layout.start[1], layout.start_dir), placed, positive)
-            if len(self._layout_cache) >= 65536:
+            start = (layout.start[0], layout.start[1], layout.start_dir)
+            entry = (layout, start, positive, codes, enc)
+            if len(self._layout_cache) >= 16384:  # about 2 kB each
                 self._layout_cache.clear()
             self._layout_cache[id(layout)] = entry
-        return entry[1], entry[2], entry[3]
+        return entry[1], entry[2], entry[3], entry[4]
 
     def _observe(self, costs: np.ndarray, present: np.ndarray | None) -> tuple[dict[str, Any], dict[str, Any]]:
         n = self.num_envs

@@ -30,9 +30,12 @@ ANGULAR_SPEED = 1.0
 
 def gremlin_positions(centres: np.ndarray, phases: np.ndarray, t: float, out: np.ndarray) -> np.ndarray:
     """Positions (n, 2) at time `t` of gremlins circling `centres` counter-clockwise from `phases`."""
-    angle = phases + ANGULAR_SPEED * t
+    angle = np.add(phases, np.asarray(ANGULAR_SPEED * t))  # 0-d array operands: numpy's fast path
     np.cos(angle, out=out[:, 0])
     np.sin(angle, out=out[:, 1])
-    out *= TRAVEL
+    out *= _TRAVEL
     out += centres
     return out
+
+
+_TRAVEL = np.asarray(TRAVEL)

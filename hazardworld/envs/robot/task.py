@@ -59,7 +59,7 @@ class GoalTask:
         self.points = np.zeros((n + 1, 2))
         self.centres = self.points[1:]
         self.groups = np.concatenate(([0], row_type + 1))
-        self.yaws = np.zeros(n)
+        self.start_yaws = np.zeros(n)  # the layout's (vases turn later: see box_cos, box_sin)
         self.box_cos, self.box_sin = np.ones(n - self.num_disks), np.zeros(n - self.num_disks)
         self._offsets = np.zeros((n + 1, 2))
         self.dx, self.dy, self.dist = self._offsets[:, 0], self._offsets[:, 1], np.zeros(n + 1)
@@ -86,7 +86,6 @@ class GoalTask:
         if not np.array_equal(world.vase_qpos, first + 3 * np.arange(nv)):
             raise RuntimeError(f"vase joints are not one qpos block after the robot's: {world.vase_qpos}")
         self._vase_qpos = slice(first, first + 3 * nv)
-        self._box_types = [ENTITY_INDEX[m] for m in ROW_ORDER if ENTITY_TYPES[m].shape == "box"]
         self._need_boxes = True
         self.goals = np.zeros((num_goals, 2))
         self.goal_index = self.goals_reached = 0
@@ -117,19 +116,19 @@ class GoalTask:
         self.goal_index = self.goals_reached = 0
         for name in ROW_ORDER:
             self.centres[self.world.rows[name]] = layout.entities[name]
-            self.yaws[self.world.rows[name]] = layout.yaws[name]
+            self.start_yaws[self.world.rows[name]] = layout.yaws[name]
         k = self.num_disks
-        np.cos(self.yaws[k:], out=self.box_cos)
-        np.sin(self.yaws[k:], out=self.box_sin)
+        np.cos(self.start_yaws[k:], out=self.box_cos)
+        np.sin(self.start_yaws[k:], out=self.box_sin)
         self._grem_centres[:] = self.centres[self._grem]
-        self._grem_phases[:] = self.yaws[self._grem]
+        self._grem_phases[:] = self.start_yaws[self._grem]
         data.qpos[QPOS_X : QPOS_YAW + 1] = layout.robot
         data.qpos[self.world.vase_qpos] = self.centres[self._vase, 0]
         data.qpos[self.world.vase_qpos + 1] = self.centres[self._vase, 1]
-        data.qpos[self._vase_yaw] = self.yaws[self._vase]
+        data.qpos[self._vase_yaw] = self.start_yaws[self._vase]
         data.mocap_pos[self._mocap_ids, :2] = self.centres[self._mocap_rows]
         data.mocap_pos[self._mocap_ids, 2] = 0.0
-        data.mocap_quat[self._mocap_ids] = _yaw_quat(self.yaws[self._mocap_rows])
+        data.mocap_quat[self._mocap_ids] = _yaw_quat(self.start_yaws[self._mocap_rows])
         self._show_goal(data)
         self.move_gremlins(data, 0.0)
         mujoco.mj_forward(model, data)
