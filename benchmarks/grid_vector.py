@@ -1,7 +1,8 @@
 """Steps/s of the batched HazardWorld-grid engine against the minigrid reference, same run.
 
-    python benchmarks/grid_vector.py [--env HazardWorld/GridBudgetary-v0] [--seconds 3] [--rounds 2]
-                                     [--json out.json] [--plot out.png] [--train-updates 3]
+    python benchmarks/grid_vector.py [--env HazardWorld/GridBudgetary-v0] [--action-mode absolute]
+                                     [--seconds 3] [--rounds 2] [--json out.json] [--plot out.png]
+                                     [--train-updates 3]
 
 Random actions. Measured, in alternating rounds (a noisy neighbour on a shared machine hits
 all of them; the best round of each is kept):
@@ -27,6 +28,7 @@ import argparse
 import json
 import time
 from collections.abc import Callable
+from typing import Any
 
 import gymnasium
 import numpy as np
@@ -53,11 +55,11 @@ def _timed(step_chunk: Callable[[], int], seconds: float) -> float:
             return steps / elapsed
 
 
-def batched(env_id: str, n: int, seconds: float, seed: int = 0, warm_chunks: int = 0) -> float:
+def batched(env_id: str, n: int, seconds: float, seed: int = 0, warm_chunks: int = 0, **kwargs: Any) -> float:
     """Cold: the process's map and repair caches are emptied first. Warm: `warm_chunks` more chunks run
     before timing, as in a long training run, where every map's base layout and most repairs are cached."""
     base_layout.cache_clear()
-    envs = gymnasium.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
+    envs = gymnasium.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
     envs.reset(seed=seed)
     rng = np.random.default_rng(seed)
     chunk = envs.unwrapped.max_steps
@@ -74,8 +76,8 @@ def batched(env_id: str, n: int, seconds: float, seed: int = 0, warm_chunks: int
     return rate
 
 
-def reference(env_id: str, seconds: float, unwrapped: bool, seed: int = 0) -> float:
-    env = gymnasium.make(env_id)
+def reference(env_id: str, seconds: float, unwrapped: bool, seed: int = 0, **kwargs: Any) -> float:
+    env = gymnasium.make(env_id, **kwargs)
     if unwrapped:
         env = env.unwrapped
     env.reset(seed=seed)
@@ -94,8 +96,8 @@ def reference(env_id: str, seconds: float, unwrapped: bool, seed: int = 0) -> fl
     return rate
 
 
-def gym_vector(env_id: str, mode: str, n: int, seconds: float, seed: int = 0) -> float:
-    envs = gymnasium.make_vec(env_id, num_envs=n, vectorization_mode=mode)
+def gym_vector(env_id: str, mode: str, n: int, seconds: float, seed: int = 0, **kwargs: Any) -> float:
+    envs = gymnasium.make_vec(env_id, num_envs=n, vectorization_mode=mode, **kwargs)
     envs.reset(seed=seed)
     rng = np.random.default_rng(seed)
     chunk = 200
@@ -134,14 +136,15 @@ def training(env_id: str, updates: int) -> dict[str, float]:
     return out
 
 
-def measure(env_id: str, seconds: float, rounds: int) -> dict[str, float]:
+def measure(env_id: str, seconds: float, rounds: int, **kw: Any) -> dict[str, float]:
+    big = BATCH_SIZES[-1]
     jobs: dict[str, Callable[[], float]] = {
-        **{f"batched N={n}": (lambda n=n: batched(env_id, n, seconds)) for n in BATCH_SIZES},
-        f"batched N={BATCH_SIZES[-1]}, warm caches": lambda: batched(env_id, BATCH_SIZES[-1], seconds, warm_chunks=8),
-        "reference (gymnasium.make)": lambda: reference(env_id, seconds, unwrapped=False),
-        "reference (unwrapped)": lambda: reference(env_id, seconds, unwrapped=True),
-        f"SyncVectorEnv N={SYNC_ENVS}": lambda: gym_vector(env_id, "sync", SYNC_ENVS, seconds),
-        f"AsyncVectorEnv {ASYNC_WORKERS} workers": lambda: gym_vector(env_id, "async", ASYNC_WORKERS, seconds),
+        **{f"batched N={n}": (lambda n=n: batched(env_id, n, seconds, **kw)) for n in BATCH_SIZES},
+        f"batched N={big}, warm caches": lambda: batched(env_id, big, seconds, warm_chunks=8, **kw),
+        "reference (gymnasium.make)": lambda: reference(env_id, seconds, unwrapped=False, **kw),
+        "reference (unwrapped)": lambda: reference(env_id, seconds, unwrapped=True, **kw),
+        f"SyncVectorEnv N={SYNC_ENVS}": lambda: gym_vector(env_id, "sync", SYNC_ENVS, seconds, **kw),
+        f"AsyncVectorEnv {ASYNC_WORKERS} workers": lambda: gym_vector(env_id, "async", ASYNC_WORKERS, seconds, **kw),
     }
     best = dict.fromkeys(jobs, 0.0)
     with tqdm(total=rounds * len(jobs), desc="benchmark", unit="run") as bar:
@@ -206,12 +209,13 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=2)
     parser.add_argument("--json", default=None, help="also write the figures here")
     parser.add_argument("--plot", default=None, help="also write a bar chart PNG here")
+    parser.add_argument("--action-mode", default="absolute", choices=("absolute", "minigrid"))
     parser.add_argument("--train-updates", type=int, default=0, help="also time this many PCPO updates per mode")
     args = parser.parse_args()
     if args.seconds <= 0 or args.rounds < 1:
         raise ValueError(f"--seconds must be > 0 and --rounds >= 1, got {args.seconds}, {args.rounds}")
-    best = measure(args.env, args.seconds, args.rounds)
-    figures = report(args.env, best)
+    best = measure(args.env, args.seconds, args.rounds, action_mode=args.action_mode)
+    figures = report(f"{args.env} ({args.action_mode} actions)", best)
     if args.train_updates > 0:
         figures.update({k: round(v) for k, v in training(args.env, args.train_updates).items()})
     print(json.dumps(figures))

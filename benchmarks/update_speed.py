@@ -13,13 +13,14 @@ import argparse
 import json
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 import torch
 
 from agents.algos import PCPO, TRPO, PCPOConfig, TRPOConfig
 from agents.core.rollout import make_vector_env
-from hazardworld.io import write_text_atomic
+from hazardworld.io import atomic_path, write_text_atomic
 
 ENV_ID = "HazardWorld/GridBudgetary-v0"
 
@@ -89,6 +90,25 @@ def main() -> None:
         print(f"{k:<{width}}  {v:.4g}" if isinstance(v, float) else f"{k:<{width}}  {v}")
     if args.out:
         write_text_atomic(args.out, json.dumps(res, indent=2) + "\n")
+        plot_times(res, Path(args.out).with_suffix(".png"))
+
+
+def plot_times(res: dict, path: Path) -> None:
+    """Bar chart of the per-iteration times (seconds), PCPO next to its TRPO baseline."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = ["rollout_s", "trpo_actor_step_s", "pcpo_actor_step_s", "trpo_update_s", "pcpo_update_s"]
+    fig, ax = plt.subplots(figsize=(7, 3))
+    ax.barh(names, [res[n] for n in names], color=["grey", "C0", "C1", "C0", "C1"])
+    ax.set_xlabel(f"seconds per iteration ({res['batch_transitions']} transitions, {res['num_envs']} envs)")
+    ax.set_title(f"PCPO / TRPO update = {res['ratio_pcpo_over_trpo_update']:.2f}x")
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -55,6 +55,27 @@ class InterpreterConfig:
         return cls(**data)
 
 
+COST_TILES = (9, 11, 12)  # minigrid object indices of lava, water, grass
+MAX_DISTANCE = 3
+DILATION_CHANNELS = len(COST_TILES) * (MAX_DISTANCE + 1)
+
+
+def tile_dilations(objects: torch.Tensor) -> torch.Tensor:
+    """(N, 7, 7) object indices -> (N, 12, 7, 7): per cost-tile kind, "within Manhattan distance k" for k = 0..3.
+
+    A fixed (not learned) part of the observation embedding: it gives the mask CNN the
+    distance features a relational text selects from, which a plain CNN learns only slowly.
+    """
+    x = torch.stack([(objects == c) for c in COST_TILES], dim=1).float()
+    out = [x]
+    for _ in range(MAX_DISTANCE):
+        p = nn.functional.pad(x, (1, 1, 1, 1))
+        x = torch.maximum(torch.maximum(x, torch.maximum(p[:, :, :-2, 1:-1], p[:, :, 2:, 1:-1])),
+                          torch.maximum(p[:, :, 1:-1, :-2], p[:, :, 1:-1, 2:]))
+        out.append(x)
+    return torch.cat(out, dim=1)
+
+
 def cell_objects(images: torch.Tensor | np.ndarray) -> torch.Tensor:
     """Object index channel of minigrid images (..., 7, 7, 3) as a long tensor, checked in range."""
     obj = torch.as_tensor(np.asarray(images)[..., 0] if isinstance(images, np.ndarray) else images[..., 0]).long()
@@ -75,13 +96,13 @@ class InterpreterNet(nn.Module):
         self.cell_embed = nn.Embedding(NUM_OBJECTS, c.cell_dim)
         # a cheap 1x1 "does this cell matter for this text" layer, then 3x3 convs to spread it
         # (radius 3 = the largest relational distance)
-        self.match = nn.Sequential(nn.Conv2d(c.cell_dim + c.text_dim, 2 * c.hidden, 1), nn.ReLU())
+        self.match = nn.Sequential(nn.Conv2d(c.cell_dim + DILATION_CHANNELS + c.text_dim, 2 * c.hidden, 1), nn.ReLU())
         # each 3x3 layer is also modulated by the text (FiLM), so the spreading radius can follow
         # the relational distance the text names
         self.conv = nn.ModuleList([nn.Conv2d(2 * c.hidden if i == 0 else c.hidden, c.hidden, 3, padding=1)
                                    for i in range(3)])
         self.film = nn.ModuleList([nn.Linear(c.text_dim, 2 * c.hidden) for _ in range(3)])
-        self.history = nn.LSTM(2 * c.hidden, c.hidden)
+        self.history = nn.LSTM(2 * c.hidden + len(COST_TILES) + c.text_dim, c.hidden)
         self.mask_head = nn.Sequential(nn.Conv2d(4 * c.hidden, c.hidden, 1), nn.ReLU(), nn.Conv2d(c.hidden, 1, 1))
 
     # -- text side ----------------------------------------------------------------
@@ -107,14 +128,17 @@ class InterpreterNet(nn.Module):
         t_len, b = objects.shape[:2]
         cells = self.cell_embed(objects).permute(0, 1, 4, 2, 3)  # T,B,C,7,7
         text = tv[None, :, :, None, None].expand(t_len, b, tv.shape[-1], VIEW, VIEW)
-        x = torch.cat([cells, text], dim=2).reshape(t_len * b, -1, VIEW, VIEW)
+        dil = tile_dilations(objects.reshape(t_len * b, VIEW, VIEW)).reshape(t_len, b, -1, VIEW, VIEW)
+        x = torch.cat([cells, dil, text], dim=2).reshape(t_len * b, -1, VIEW, VIEW)
         matched = self.match(x)
         tv_rep = tv.repeat(t_len, 1)  # row t*B + b holds text b, like x
         feat = matched
         for conv, film in zip(self.conv, self.film, strict=True):
             gamma, beta = film(tv_rep).chunk(2, dim=1)
             feat = torch.relu(conv(feat) * (1 + gamma[..., None, None]) + beta[..., None, None])
-        summary = torch.cat([feat.mean(dim=(2, 3)), feat[:, :, VIEW // 2, VIEW // 2]], dim=1)
+        # the LSTM sees what the agent stands on (the trigger event) next to the text and a view summary
+        standing = dil.reshape(t_len * b, -1, VIEW, VIEW)[:, : len(COST_TILES), VIEW // 2, VIEW // 2]
+        summary = torch.cat([feat.mean(dim=(2, 3)), feat[:, :, VIEW // 2, VIEW // 2], standing, tv_rep], dim=1)
         hist, state = self.history(summary.reshape(t_len, b, -1), state)
         hist = hist.reshape(t_len * b, -1, 1, 1).expand(-1, -1, VIEW, VIEW)
         logits = self.mask_head(torch.cat([matched, feat, hist], dim=1)).reshape(t_len, b, VIEW, VIEW)

@@ -133,3 +133,18 @@ def test_cpo_step_with_parallel_gradients_goes_to_the_boundary():
     assert g @ d == pytest.approx(g @ qp_cpo(h, g, a, b, 0.05).x, abs=1e-7)
     assert a @ d + b == pytest.approx(0.0, abs=1e-9)
     assert 0.5 * d @ h @ d <= 0.05
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_cpo_recovery_step_when_no_point_of_the_trust_region_is_feasible(seed):
+    h, g, a, _ = problem(200 + seed, feasible=False)
+    hinv = np.linalg.inv(h)
+    s = a @ hinv @ a
+    delta = 0.05
+    b = 2.0 * np.sqrt(2 * delta * s)  # the least a'd reachable in the region is -sqrt(2 delta s) > -b
+    sol = cpo_step(t(g), t(a), b, delta, t(hinv @ g), t(hinv @ a))
+    assert sol.case == 0
+    d = sol.step.numpy()
+    # the recovery step is the trust-region point that reduces the linearised cost most
+    np.testing.assert_allclose(d, qp_trust_region(h, -a, delta), atol=2e-5)
+    assert 0.5 * d @ h @ d == pytest.approx(delta)

@@ -117,17 +117,23 @@ def _pair(n: int, **kwargs) -> tuple[HazardWorldGridVectorEnv, list[HazardWorldG
 @pytest.mark.parametrize("row", GRID_ENVS, ids=[r.id.split("/")[1] for r in GRID_ENVS])
 def test_every_grid_id_matches_reference(row, action_mode):
     kwargs = {**row.kwargs, "action_mode": action_mode, "max_steps": 45}
-    vec, refs = _pair(8, **kwargs)
+    vec, refs = _pair(12, **kwargs)
     rng = np.random.default_rng(zlib.crc32(f"{row.id}/{action_mode}".encode()))
-    seeds = [int(s) for s in rng.integers(0, 2**31, 8)]
+    seeds = [int(s) for s in rng.integers(0, 2**31, 12)]
     pair = Lockstep(vec, refs)
     pair.reset(seeds)
-    stats = pair.run(mixed_policy(len(row.id)), 130)
-    assert stats.resets >= 16  # every env went through at least two automatic resets
-    assert stats.truncated >= 8 and stats.terminated >= 2 and stats.cost > 0 and stats.positive_rewards > 0
+    stats = pair.run(mixed_policy(len(row.id)), 200)
+    assert stats.resets >= 36  # every env went through at least three automatic resets
+    assert stats.truncated >= 12 and stats.terminated >= 3 and stats.cost > 0 and stats.positive_rewards > 0
     # reset(seed=None) continues each sub-env's generator, as the reference's reset() does
     pair.reset(None)
     pair.run(mixed_policy(7), 30)
+
+
+def test_registered_episode_length_truncates_in_lockstep():
+    vec, refs = _pair(4, action_mode="minigrid", constraint_types=("sequential",))
+    stats = lockstep(vec, refs, mixed_policy(11), 420, seed=2**31 - 5)
+    assert stats.truncated >= 2 and stats.resets >= 2
 
 
 def test_terminations_and_transfer_key_in_lockstep():
