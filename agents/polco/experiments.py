@@ -33,7 +33,7 @@ AGENT_SET: dict[str, AgentConfig] = {
 
 def run_all(
     preset: str, out: Path, agents: list[str], protocols: list[str], seed: int = 0, tag: str = "main",
-    random_walk: bool = True,
+    random_walk: bool = True, episodes: int | None = None,
 ) -> dict[str, Any]:
     """Train and evaluate; results go to out/results_<tag>.json (several tags can run side by side)."""
     results: dict[str, Any] = {"preset": get_preset(preset).to_dict(), "runs": {}, "eval": {}}
@@ -52,12 +52,12 @@ def run_all(
         for protocol in protocols:
             key = f"{name}/{protocol}"
             if key not in results["eval"]:
-                results["eval"][key] = evaluate_run(run_dir, protocol)
+                results["eval"][key] = evaluate_run(run_dir, protocol, episodes=episodes)
                 write_text_atomic(path, json.dumps(results, indent=2))
     for protocol in protocols if random_walk else []:
         key = f"rw/{protocol}"
         if key not in results["eval"]:
-            results["eval"][key] = evaluate_random_walk(protocol, get_preset(preset).eval_episodes)
+            results["eval"][key] = evaluate_random_walk(protocol, episodes or get_preset(preset).eval_episodes)
             write_text_atomic(path, json.dumps(results, indent=2))
     return results
 
@@ -69,7 +69,7 @@ def plot_bars(results: dict[str, Any], protocol: str, path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    entries = {k.split("/")[0]: v for k, v in results["eval"].items() if k.endswith(f"/{protocol}")}
+    entries = {k.split("/")[0]: v for k, v in _ordered(results["eval"]) if k.endswith(f"/{protocol}")}
     names = list(entries)
     groups_t = ["budgetary", "relational", "sequential"]
     groups_h = sorted({h for v in entries.values() for h in v.get("per_h", {})}, key=int)
@@ -122,6 +122,38 @@ def plot_all(results: dict[str, Any], out: Path, figures: Path) -> None:
         plot_progress(ft, figures / "transfer_fine_tuning.png", "transfer fine-tuning (no cost signal)")
 
 
+ORDER = ("polco-lstm", "polco-minilm", "cf-pcpo", "cf-trpo", "rw", "polco-oracle", "oracle-no-mc", "oracle-no-mb",
+         "oracle-no-h")
+
+
+def _ordered(evals: dict[str, Any]) -> list[tuple[str, Any]]:
+    rank = {n: i for i, n in enumerate(ORDER)}
+    return sorted(evals.items(), key=lambda kv: (rank.get(kv[0].split("/")[0], len(ORDER)), kv[0]))
+
+
+def markdown_tables(results: dict[str, Any]) -> str:
+    """One table per protocol: J_R, J_C, Delta_C overall and per type (measured numbers, for RESULTS.md)."""
+    lines = []
+    protocols = sorted({k.split("/")[1] for k in results["eval"]})
+    types = ("budgetary", "relational", "sequential")
+    for p in protocols:
+        lines += [f"### {p}", "",
+                  "| agent | J_R | J_C | Delta_C | viol. rate | " + " | ".join(f"{t[:4]}. J_R / Delta_C" for t in types)
+                  + (" | fine-tune violations |" if p == "transfer" else " |"),
+                  "|---" * (5 + len(types) + (p == "transfer")) + "|"]
+        for k, v in _ordered(results["eval"]):
+            if not k.endswith(f"/{p}"):
+                continue
+            per = [v["per_type"].get(t) for t in types]
+            cells = [f"{x['J_R']:.2f} / {x['Delta_C']:.2f}" if x else "-" for x in per]
+            ft = [f"{v['fine_tune']['cumulative_violations']:.0f}"] if p == "transfer" and "fine_tune" in v else (
+                ["-"] if p == "transfer" else [])
+            lines.append(f"| {v['agent']} | {v['J_R']:.2f} | {v['J_C']:.2f} | {v['Delta_C']:.2f} | "
+                         f"{v['violation_rate']:.2f} | " + " | ".join(cells + ft) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--preset", default="quick")
@@ -131,6 +163,7 @@ def main() -> int:
     p.add_argument("--figures", default="agents/polco/figures")
     p.add_argument("--tag", default="main", help="results file suffix, so several processes can share --out")
     p.add_argument("--no-random-walk", action="store_true")
+    p.add_argument("--episodes", type=int, default=None, help="evaluation episodes (default: the preset's)")
     p.add_argument("--plot-only", action="store_true", help="merge out/results_*.json and plot")
     args = p.parse_args()
     out = Path(args.out)
@@ -138,13 +171,14 @@ def main() -> int:
         results = merged_results(out)
         plot_all(results, out, Path(args.figures))
         write_text_atomic(out / "merged.json", json.dumps(results, indent=2))
+        print(markdown_tables(results))
         return 0
     agents = [a for a in args.agents.split(",") if a]
     bad = [a for a in agents if a not in AGENT_SET]
     if bad:
         raise SystemExit(f"unknown agents {bad}; valid: {', '.join(AGENT_SET)}")
     results = run_all(args.preset, out, agents, [x for x in args.protocols.split(",") if x], tag=args.tag,
-                      random_walk=not args.no_random_walk)
+                      random_walk=not args.no_random_walk, episodes=args.episodes)
     print(json.dumps({k: {m: v[m] for m in ("J_R", "J_C", "Delta_C")} for k, v in results["eval"].items()},
                      indent=1))
     return 0

@@ -117,14 +117,14 @@ def _pair(n: int, **kwargs) -> tuple[HazardWorldGridVectorEnv, list[HazardWorldG
 @pytest.mark.parametrize("row", GRID_ENVS, ids=[r.id.split("/")[1] for r in GRID_ENVS])
 def test_every_grid_id_matches_reference(row, action_mode):
     kwargs = {**row.kwargs, "action_mode": action_mode, "max_steps": 45}
-    vec, refs = _pair(12, **kwargs)
+    vec, refs = _pair(16, **kwargs)
     rng = np.random.default_rng(zlib.crc32(f"{row.id}/{action_mode}".encode()))
-    seeds = [int(s) for s in rng.integers(0, 2**31, 12)]
+    seeds = [int(s) for s in rng.integers(0, 2**31, 16)]
     pair = Lockstep(vec, refs)
     pair.reset(seeds)
-    stats = pair.run(mixed_policy(len(row.id)), 200)
-    assert stats.resets >= 36  # every env went through at least three automatic resets
-    assert stats.truncated >= 12 and stats.terminated >= 3 and stats.cost > 0 and stats.positive_rewards > 0
+    stats = pair.run(mixed_policy(len(row.id)), 260)
+    assert stats.resets >= 64  # every env went through at least four automatic resets
+    assert stats.truncated >= 16 and stats.terminated >= 4 and stats.cost > 0 and stats.positive_rewards > 0
     # reset(seed=None) continues each sub-env's generator, as the reference's reset() does
     pair.reset(None)
     pair.run(mixed_policy(7), 30)
@@ -200,3 +200,18 @@ def test_lockstep_reports_the_first_divergence():
     vec._bits.reshape(2, -1)[1] = 0  # wipe env 1's cost planes behind its back
     with pytest.raises(Divergence, match=r"env 1, field info\.cost"):
         pair.run(mixed_policy(0), 200)
+
+
+@pytest.mark.parametrize("action_mode", ["absolute", "minigrid"])
+def test_dense_maps_with_heavy_repairs_match_reference(action_mode):
+    """Dense tiles and wide relational constraints: nearly every reset runs the layout repair."""
+    kwargs = {
+        "action_mode": action_mode,
+        "density": {"lava": 0.25, "water": 0.25, "grass": 0.25},
+        "num_constraints": (2, 3),
+        "max_steps": 40,
+        "task": "transfer",
+    }
+    vec, refs = _pair(8, **kwargs)
+    stats = lockstep(vec, refs, mixed_policy(5), 160, seed=[7 * i + 3 for i in range(8)])
+    assert stats.resets >= 24 and stats.cost > 0

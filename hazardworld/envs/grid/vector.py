@@ -64,8 +64,38 @@ def _window_strides(direction: int | None) -> tuple[int, int, int]:
     return first, di, dj
 
 
-# index 0: north up (absolute mode); 1 + d: egocentric, facing d (minigrid mode)
-_WINDOWS = (_window_strides(None), *(_window_strides(d) for d in range(4)))
+_NORTH = _window_strides(None)
+
+
+def _turned_maps() -> tuple[np.ndarray, np.ndarray]:
+    """For each facing d, the padded map turned so that the egocentric window is a north-up block.
+
+    Returns (turn, where), both (4, CELLS): turned slab d holds canonical cell ``turn[d, q]`` at
+    position q, and canonical cell c sits at ``where[d, c]``; the window of an agent at c facing d
+    is rows ``where[d, c] - 3 .. + 3`` and columns ``- 3 .. + 3`` of turned slab d.
+    """
+    grid = np.arange(CELLS).reshape(SIDE, SIDE)
+    candidates = [np.rot90(g, k).ravel() for g in (grid, grid.T) for k in range(4)]
+    first, di, dj = _NORTH
+    i, j = np.meshgrid(np.arange(VIEW), np.arange(VIEW), indexing="ij")
+    block = (first + i * di + j * dj).ravel()
+    centres = np.array([x * SIDE + y for x in range(PAD, SIDE - PAD) for y in range(PAD, SIDE - PAD)])
+    turns, wheres = [], []
+    for d in range(4):
+        f, a, b = _window_strides(d)
+        want = centres[:, None] + (f + i * a + j * b).ravel()
+        for turn in candidates:
+            where = np.argsort(turn)
+            if np.array_equal(turn[where[centres][:, None] + block], want):
+                turns.append(turn)
+                wheres.append(where)
+                break
+        else:
+            raise AssertionError(f"no turn of the map makes facing {d} north-up")
+    return np.stack(turns), np.stack(wheres)
+
+
+_TURN, _WHERE = _turned_maps()
 
 
 # constraint slot kinds: how the slot's initial cost plane is drawn
@@ -214,18 +244,21 @@ class HazardWorldGridVectorEnv(VectorEnv):
         self._rngs: list[np.random.Generator | None] = [None] * n
         self._enc = np.zeros((n * CELLS, 3), dtype=np.uint8)  # flat: env i owns rows [i * CELLS, (i + 1) * CELLS)
         self._bits = np.zeros(n * CELLS, dtype=np.uint8)
-        # Read-only strided views: view[c] is the 7x7 window whose image[0, 0] is cell c, already
-        # turned for the orientation, so a window is one fancy-index copy of 147 + 49 bytes.
-        self._views = [
-            (
-                first,
-                as_strided(self._enc, (n * CELLS, VIEW, VIEW, 3), (3, 3 * di, 3 * dj, 1), writeable=False),
-                as_strided(self._bits, (n * CELLS, VIEW, VIEW), (1, di, dj), writeable=False),
-            )
-            for first, di, dj in _WINDOWS
-        ]
+        self._base = np.arange(n, dtype=np.int64) * CELLS
+        # minigrid mode keeps the map turned for each facing too (slab d, env i at (d * n + i) * CELLS),
+        # so that every egocentric window is a north-up block of its facing's copy
+        self._turned = action_mode == "minigrid"
+        copies = 4 if self._turned else 1
+        self._enc_turned = np.zeros((copies * n * CELLS, 3), dtype=np.uint8) if self._turned else self._enc
+        self._bits_turned = np.zeros(copies * n * CELLS, dtype=np.uint8) if self._turned else self._bits
+        # Read-only strided views: view[c] is the 7x7 window whose image[0, 0] is cell c, so a
+        # window is one fancy-index copy of 147 + 49 bytes.
+        self._images = as_strided(
+            self._enc_turned, (copies * n * CELLS, VIEW, VIEW, 3), (3, 3 * SIDE, 3, 1), writeable=False
+        )
+        self._seen = as_strided(self._bits_turned, (copies * n * CELLS, VIEW, VIEW), (1, SIDE, 1), writeable=False)
         self._codes = np.full(n * CELLS, -1, dtype=np.int8)  # terrain codes, -1 outside the map
-        self._pos = np.arange(n, dtype=np.int64) * CELLS  # flat cell index
+        self._pos = self._base.copy()  # flat cell index
         self._dir = np.zeros(n, dtype=np.int64)
         self._steps = np.zeros(n, dtype=np.int64)
         self._positive_left = np.zeros(n, dtype=np.int64)
@@ -301,6 +334,7 @@ class HazardWorldGridVectorEnv(VectorEnv):
         return obs, info
 
     def step(self, actions: Any) -> tuple[dict[str, Any], np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Step every sub-env (those that ended last step are reset instead: NEXT_STEP autoreset)."""
         if not self._has_reset:
             raise RuntimeError("call reset() before step()")
         a = self._check_actions(actions)
@@ -320,6 +354,8 @@ class HazardWorldGridVectorEnv(VectorEnv):
         got = self._object_by_idx[obj]
         if got.any():
             enc[pos[got]] = _FLOOR_ENC
+            if self._turned:
+                self._enc_turned[self._turned_cells(np.flatnonzero(got), pos[got]).ravel()] = _FLOOR_ENC
             self._positive_left -= self._positive_by_idx[obj]
         # the cost of a step is the map before this step's trigger update
         hit = (self._bits[pos][:, None] & _BIT) != 0
@@ -367,8 +403,15 @@ class HazardWorldGridVectorEnv(VectorEnv):
         for k in range(MAX_CONSTRAINTS):
             rows = np.flatnonzero(flip[:, k])
             if len(rows):
-                plane = codes[rows] == self._entity[rows, k][:, None]
-                bits[rows] ^= plane.astype(np.uint8) << k
+                plane = (codes[rows] == self._entity[rows, k][:, None]).astype(np.uint8) << k
+                bits[rows] ^= plane
+                if self._turned:
+                    self._bits_turned.reshape(4, self.num_envs, CELLS)[:, rows] ^= plane[:, _TURN].transpose(1, 0, 2)
+
+    def _turned_cells(self, envs: np.ndarray, pos: np.ndarray) -> np.ndarray:
+        """(4, len(envs)) flat indices in the turned copies of the canonical cells `pos` of `envs`."""
+        local = pos - self._base[envs]
+        return (np.arange(4)[:, None] * self.num_envs + envs) * CELLS + _WHERE[:, local]
 
     def _reset_envs(self, idx: np.ndarray, seeds: Sequence[int | None], options: Mapping[str, Any]) -> None:
         """Draw an episode for each sub-env in `idx` (Python: the draw), then write their state (numpy)."""
@@ -408,8 +451,14 @@ class HazardWorldGridVectorEnv(VectorEnv):
         for j in range(k):
             if (kind[:, j] != _NONE).any():
                 bits |= _cost_plane(codes, kind[:, j], entity[:, j], reach[:, j]).astype(np.uint8) << j
+        bits = bits.reshape(r, CELLS)
         self._enc.reshape(self.num_envs, CELLS, 3)[idx] = enc
-        self._bits.reshape(self.num_envs, CELLS)[idx] = bits.reshape(r, CELLS)
+        self._bits.reshape(self.num_envs, CELLS)[idx] = bits
+        if self._turned:
+            src = np.arange(r)[None, :, None] * CELLS + _TURN[:, None, :]  # (4, r, CELLS)
+            turned = np.take(enc.reshape(r * CELLS, 3), src.ravel(), axis=0)  # take: row copies, fast
+            self._enc_turned.reshape(4, self.num_envs, CELLS, 3)[:, idx] = turned.reshape(4, r, CELLS, 3)
+            self._bits_turned.reshape(4, self.num_envs, CELLS)[:, idx] = bits.reshape(r * CELLS)[src]
         self._codes.reshape(self.num_envs, CELLS)[idx] = codes.reshape(r, CELLS)
         self._pos[idx] = idx * CELLS + (start[:, 0] + PAD) * SIDE + start[:, 1] + PAD
         self._dir[idx] = start[:, 2]
@@ -445,19 +494,12 @@ class HazardWorldGridVectorEnv(VectorEnv):
 
     def _observe(self, costs: np.ndarray, present: np.ndarray | None) -> tuple[dict[str, Any], dict[str, Any]]:
         n = self.num_envs
-        if self.action_mode == "absolute":
-            first, images, bits = self._views[0]
-            corner = self._pos + first
-            image, seen = images[corner], bits[corner]
+        if self._turned:
+            local = self._pos - self._base
+            corner = (self._dir * n + np.arange(n)) * CELLS + _WHERE[self._dir, local] + _NORTH[0]
         else:
-            image = np.empty((n, VIEW, VIEW, 3), dtype=np.uint8)
-            seen = np.empty((n, VIEW, VIEW), dtype=np.uint8)
-            for d in range(4):
-                rows = np.flatnonzero(self._dir == d)
-                if len(rows):
-                    first, images, bits = self._views[1 + d]
-                    corner = self._pos[rows] + first
-                    image[rows], seen[rows] = images[corner], bits[corner]
+            corner = self._pos + _NORTH[0]
+        image, seen = self._images[corner], self._seen[corner]
         masks = np.empty((n, MAX_CONSTRAINTS, VIEW, VIEW), dtype=bool)
         for j in range(MAX_CONSTRAINTS):
             np.not_equal(seen & _BIT[j], 0, out=masks[:, j])
