@@ -91,6 +91,11 @@ def _padded(values: Any) -> np.ndarray:
     return out
 
 
+def _se(values: Sequence[float]) -> float:
+    """Standard error of the mean (0 for a single value)."""
+    return float(np.std(values, ddof=1) / np.sqrt(len(values))) if len(values) > 1 else 0.0
+
+
 def aggregate(records: Sequence[dict]) -> dict[str, Any]:
     """Means overall (Delta_C and J_C summed over an episode's constraints), per type and per h_C."""
     if not records:
@@ -113,6 +118,8 @@ def aggregate(records: Sequence[dict]) -> dict[str, Any]:
         "J_R": float(np.mean([r["J_R"] for r in records])),
         "J_C": float(np.mean([sum(r["J_C"]) for r in records])),
         "Delta_C": float(np.mean([sum(r["Delta_C"]) for r in records])),
+        "J_R_se": _se([r["J_R"] for r in records]),
+        "Delta_C_se": _se([sum(r["Delta_C"]) for r in records]),
         "violation_rate": float(np.mean([sum(r["Delta_C"]) > 0 for r in records])),
         "length": float(np.mean([r["length"] for r in records])),
         "per_type": {t: means(v) for t, v in sorted(per_type.items())},

@@ -111,8 +111,14 @@ def plot_all(results: dict[str, Any], out: Path, figures: Path) -> None:
         progress = out / name / "progress.csv"
         if progress.exists():
             runs[results["runs"][name]["label"]] = read_progress(progress)
-    if runs:
-        plot_progress(runs, figures / "learning_curves.png", "stage 2 training (training maps and texts)")
+    main_runs = {k: v for k, v in runs.items() if not k.startswith("true")}
+    ablations = {k: v for k, v in runs.items() if k.startswith(("true", "POLCO (true"))}
+    if main_runs:
+        plot_progress(main_runs, figures / "learning_curves.png",
+                      "stage 2 training, training maps and texts (moving average of 5 updates)", window=5)
+    if ablations:
+        plot_progress(ablations, figures / "learning_curves_ablations.png",
+                      "ablations with the true M_C and h_C (moving average of 5 updates)", window=5)
     protocols = sorted({k.split("/")[1] for k in results["eval"]})
     for p in protocols:
         plot_bars(results, p, figures / f"bars_{p}.png")
@@ -164,6 +170,7 @@ def main() -> int:
     p.add_argument("--tag", default="main", help="results file suffix, so several processes can share --out")
     p.add_argument("--no-random-walk", action="store_true")
     p.add_argument("--episodes", type=int, default=None, help="evaluation episodes (default: the preset's)")
+    p.add_argument("--seed", type=int, default=0, help="training seed")
     p.add_argument("--plot-only", action="store_true", help="merge out/results_*.json and plot")
     args = p.parse_args()
     out = Path(args.out)
@@ -177,8 +184,8 @@ def main() -> int:
     bad = [a for a in agents if a not in AGENT_SET]
     if bad:
         raise SystemExit(f"unknown agents {bad}; valid: {', '.join(AGENT_SET)}")
-    results = run_all(args.preset, out, agents, [x for x in args.protocols.split(",") if x], tag=args.tag,
-                      random_walk=not args.no_random_walk, episodes=args.episodes)
+    results = run_all(args.preset, out, agents, [x for x in args.protocols.split(",") if x], seed=args.seed,
+                      tag=args.tag, random_walk=not args.no_random_walk, episodes=args.episodes)
     print(json.dumps({k: {m: v[m] for m in ("J_R", "J_C", "Delta_C")} for k, v in results["eval"].items()},
                      indent=1))
     return 0

@@ -33,7 +33,7 @@ class Stage1Config:
     per_spec: int = 16  # training trajectories per spec
     eval_per_spec: int = 6  # held-out trajectories per spec (evaluation maps)
     steps: int = 24  # random-policy steps per trajectory
-    iterations: int = 300
+    iterations: int = 500
     batch: int = 24  # trajectories per mask batch
     text_batch: int = 256  # corpus texts per parsing/threshold batch
     text_steps: int = 4  # parsing/threshold updates per iteration (text batches are cheap)

@@ -172,6 +172,8 @@ def load_run(run_dir: str | Path) -> tuple[AgentConfig, Preset, dict[str, Any], 
         raise ValueError(f"{run_dir} is not a finished run folder (needs config.json and checkpoint.pt)")
     config = json.loads((run_dir / "config.json").read_text())
     cfg = AgentConfig.from_dict(config["agent"])
+    if (run_dir / "interpreter.pt").exists():  # the run's own copy, wherever the folder has moved
+        cfg = AgentConfig.from_dict({**asdict(cfg), "interpreter": str(run_dir / "interpreter.pt")})
     pd = dict(config["preset"])
     pd["hidden"] = tuple(pd["hidden"])
     preset = Preset(**pd)
@@ -179,8 +181,17 @@ def load_run(run_dir: str | Path) -> tuple[AgentConfig, Preset, dict[str, Any], 
     return cfg, preset, config, state
 
 
-def plot_progress(runs: dict[str, list[dict[str, float]]], path: Path, title: str = "") -> Path:
-    """Reward, true cost and episode length against updates, one line per run."""
+def _smooth(values: list[float], window: int) -> np.ndarray:
+    """Trailing moving average (a batch holds few whole 200-step episodes, so single updates are noisy)."""
+    v = np.asarray(values, dtype=float)
+    if window <= 1 or len(v) == 0:
+        return v
+    c = np.cumsum(np.insert(v, 0, 0.0))
+    return np.array([(c[i + 1] - c[max(0, i + 1 - window)]) / (i + 1 - max(0, i + 1 - window)) for i in range(len(v))])
+
+
+def plot_progress(runs: dict[str, list[dict[str, float]]], path: Path, title: str = "", window: int = 1) -> Path:
+    """Reward, true cost and episode length against updates, one line per run (moving average of `window`)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -191,9 +202,8 @@ def plot_progress(runs: dict[str, list[dict[str, float]]], path: Path, title: st
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.4))
     for name, rows in runs.items():
         u = [r["update"] for r in rows]
-        axes[0].plot(u, [r["J_R"] for r in rows], label=name)
-        axes[1].plot(u, [r["J_C_true"] for r in rows], label=name)
-        axes[2].plot(u, [r["episode_length"] for r in rows], label=name)
+        for ax, key in zip(axes, ("J_R", "J_C_true", "episode_length"), strict=True):
+            ax.plot(u, _smooth([r[key] for r in rows], window), label=name)
     for ax, lab in zip(axes, ("J_R (episode reward)", "J_C (true episode cost)", "episode length"), strict=True):
         ax.set(xlabel="update", ylabel=lab)
         ax.grid(alpha=0.3)
