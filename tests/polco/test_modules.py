@@ -106,3 +106,17 @@ def test_spec_codec_invalid():
     probs = {f: np.full(n, 1.0 / n) for f, n in FIELDS.items()}
     probs["type"] = np.array([0.1, 0.1, 0.1, 0.7])
     assert decode_spec(probs) == (None, pytest.approx(0.7))
+
+
+def test_tile_dilations_are_manhattan_balls():
+    from agents.polco.interpreter import tile_dilations
+
+    obj = torch.zeros(2, 7, 7, dtype=torch.long)
+    obj[0, 3, 3] = 11  # water in the centre
+    obj[1, 0, 0] = 9  # lava in a corner: the balls are cut by the window
+    d = tile_dilations(obj)
+    assert d.shape == (2, 12, 7, 7)
+    water = [int(d[0, 1 + 3 * k].sum()) for k in range(4)]
+    lava_corner = [int(d[1, 0 + 3 * k].sum()) for k in range(4)]
+    assert water == [1, 5, 13, 25] and lava_corner == [1, 3, 6, 10]
+    assert d[0, 0].sum() == 0 and d[0, 2].sum() == 0  # no lava, no grass
