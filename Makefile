@@ -27,6 +27,8 @@ test: setup lint
 
 bench: setup
 	$(BIN)/python benchmarks/grid_env.py
+	$(BIN)/python benchmarks/grid_vector.py
+	$(BIN)/python benchmarks/robot_env.py
 
 clean:
 	rm -rf $(VENV) *.egg-info

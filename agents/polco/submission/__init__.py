@@ -1,0 +1,11 @@
+"""The POLCO quick-preset submission (agent.toml + agent.py); importable as ``agents.polco.submission``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from agents.polco.submission.agent import PolcoAgent
+
+SUBMISSION = Path(__file__).resolve().parent
+
+__all__ = ["SUBMISSION", "PolcoAgent"]

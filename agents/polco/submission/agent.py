@@ -1,0 +1,143 @@
+"""The trained POLCO agent (quick preset, LSTM interpreter) as a scoring-harness submission.
+
+One grid observation at a time, the same computation as training and ``evaluate.py``
+on a VectorEnv (:class:`agents.polco.wrapper.PolcoObservation` with a batch of one):
+
+* ``reset(texts)``: up to three texts; h_C = the interpreter's rounded threshold (0..5),
+  C_hat = 0, the interpreter's LSTM memory cleared;
+* ``act(obs)``: the interpreter predicts each text's 7x7 mask from the observation; C_hat
+  is charged first with the *previous* masks at the cell the previous action led to
+  (:mod:`agents.polco.bookkeeping`: the agent's own moves, never the true cost); then
+  mask_c / mask_b / h_c are formed and the policy network samples the action (as
+  ``evaluate.py`` does: ``algo.act`` samples), from a generator seeded with ``seed``.
+
+The files (checkpoint.pt, interpreter.pt, config.json) are a copy of the run folder
+``runs/polco_quick/polco-lstm`` and are found next to this module.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from gymnasium import spaces
+
+from agents.algos import PCPOConfig
+from agents.core.policies import make_actor
+from agents.polco.bookkeeping import budget_mask, destination_cells, step_costs
+from agents.polco.interpreter import Interpreter, cell_objects, load_interpreter_file
+from agents.polco.policy import PolcoEncoder
+from agents.polco.presets import Preset
+from agents.polco.train import AgentConfig
+from agents.polco.wrapper import H_MAX, K_MAX
+
+HERE = Path(__file__).resolve().parent
+N_ACTIONS = 4
+
+
+def load_policy(folder: Path = HERE) -> tuple[AgentConfig, torch.nn.Module, Interpreter]:
+    """(agent config, actor in eval mode, interpreter) from a copied run folder (weights_only loads)."""
+    config = json.loads((folder / "config.json").read_text(encoding="utf-8"))
+    cfg = AgentConfig.from_dict({**config["agent"], "interpreter": str(folder / "interpreter.pt")})
+    if cfg.agent != "polco" or cfg.mask_source != "interpreter":
+        raise ValueError(f"{folder} holds a {cfg.agent!r}/{cfg.mask_source!r} run; valid: a polco/interpreter run")
+    pd = dict(config["preset"])
+    pd["hidden"] = tuple(pd["hidden"])
+    algo_cfg = PCPOConfig.from_dict(Preset(**pd).algo_kwargs())
+    space = spaces.Dict({
+        "image": spaces.Box(0, 255, (7, 7, 3), np.uint8),
+        "mask_c": spaces.Box(0.0, float(K_MAX), (7, 7), np.float32),
+        "mask_b": spaces.Box(-np.inf, np.inf, (7, 7), np.float32),
+        "h_c": spaces.Box(-1, H_MAX, (K_MAX,), np.int64),
+    })
+    encoder = PolcoEncoder(space, use_mask=cfg.use_mask, use_budget=cfg.use_budget, use_h=cfg.use_h)
+    actor = make_actor(spaces.Discrete(N_ACTIONS), encoder, algo_cfg.hidden, algo_cfg.activation,
+                       algo_cfg.log_std_init)
+    state = torch.load(folder / "checkpoint.pt", map_location="cpu", weights_only=True)
+    actor.load_state_dict(state["actor"])
+    actor.eval()
+    return cfg, actor, load_interpreter_file(folder / "interpreter.pt")
+
+
+class PolcoAgent:
+    """POLCO's policy on the interpreter's masks and budgets; ``learn`` is not implemented (no fine-tuning)."""
+
+    def __init__(self, seed: int = 0, action_space: Any = None, observation_space: Any = None) -> None:
+        if action_space is not None and int(getattr(action_space, "n", -1)) != N_ACTIONS:
+            raise ValueError(f"POLCO acts on the grid's 4 absolute moves; got action space {action_space}")
+        self.cfg, self.actor, self.interpreter = load_policy()
+        self.generator = torch.Generator().manual_seed(int(seed))
+        hidden = self.interpreter.net.config.hidden
+        self.texts: tuple[str, ...] = ()
+        self.active = np.zeros((1, K_MAX), dtype=bool)
+        self.h = np.zeros((1, K_MAX))
+        self.c_hat = np.zeros((1, K_MAX))
+        self.masks = np.zeros((1, K_MAX, 7, 7), dtype=bool)
+        self.state_h = torch.zeros(1, K_MAX, hidden)
+        self.state_c = torch.zeros(1, K_MAX, hidden)
+        self.last: tuple[np.ndarray, int] | None = None  # (image, action) of the previous step
+        self.last_policy_obs: dict[str, np.ndarray] | None = None  # what the policy saw (for checks)
+
+    def reset(self, constraint_texts: Sequence[str]) -> None:
+        lines = tuple(t for t in constraint_texts if t.strip())[:K_MAX]
+        self.texts = lines
+        self.active[:] = False
+        self.active[0, : len(lines)] = True
+        self.c_hat[:] = 0.0
+        self.h[:] = 0.0
+        if lines:
+            self.h[0, : len(lines)] = np.clip(np.round(self.interpreter.thresholds(list(lines))), 0, H_MAX)
+        self.masks[:] = False
+        self.state_h.zero_()
+        self.state_c.zero_()
+        self.last = None
+
+    def observe(self, obs: Mapping[str, Any]) -> dict[str, np.ndarray]:
+        """Charge C_hat for the previous move, predict this step's masks; the policy's batch-of-one input."""
+        if self.last is not None:
+            image, action = self.last
+            dest = destination_cells(image[None], np.array([action]))
+            self.c_hat += step_costs(self.masks, dest) * self.active
+        self._predict_masks(np.asarray(obs["image"]))
+        image = np.asarray(obs["image"])[None]
+        return {
+            "image": image,
+            "mask_c": self.masks.sum(1).astype(np.float32),
+            "mask_b": budget_mask(self.masks, self.c_hat, self.h),
+            "h_c": np.where(self.active, self.h, -1).astype(np.int64),
+        }
+
+    def _predict_masks(self, image: np.ndarray) -> None:
+        self.masks[:] = False
+        slots = np.flatnonzero(self.active[0])
+        if len(slots) == 0:
+            return
+        net = self.interpreter.net
+        with torch.no_grad():
+            tv = self.interpreter.text_vectors([self.texts[k] for k in slots])
+            objects = cell_objects(np.repeat(image[None], len(slots), axis=0))[None]
+            state = (self.state_h[0, slots][None].contiguous(), self.state_c[0, slots][None].contiguous())
+            logits, (h, c) = net.mask_logits(objects, tv, state)
+        self.state_h[0, slots] = h[0]
+        self.state_c[0, slots] = c[0]
+        self.masks[0, slots] = (logits[0] > 0).numpy()
+
+    def probs(self, policy_obs: Mapping[str, np.ndarray]) -> torch.Tensor:
+        with torch.no_grad():
+            return self.actor.dist(dict(policy_obs)).probs[0]
+
+    def act(self, obs: Mapping[str, Any]) -> int:
+        policy_obs = self.observe(obs)
+        self.last_policy_obs = policy_obs
+        p = self.probs(policy_obs)
+        action = int(torch.multinomial(p, 1, generator=self.generator).item())
+        self.last = (np.asarray(obs["image"]).copy(), action)
+        return action
+
+    def describe(self) -> dict[str, Any]:
+        return {"config": asdict(self.cfg), "texts": list(self.texts), "h_C": self.h[0].tolist()}
