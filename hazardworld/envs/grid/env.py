@@ -15,8 +15,9 @@ from minigrid.minigrid_env import MiniGridEnv
 from hazardworld.constraints.ledger import ConstraintLedger
 from hazardworld.constraints.specs import CONSTRAINT_TYPES, Spec
 from hazardworld.datasets import ConstraintText, DataSource, default_source
+from hazardworld.envs.episodes import check_choice, check_num_constraints, check_types
 from hazardworld.envs.grid.costs import cost_map
-from hazardworld.envs.grid.episode import EpisodeSampler, _is_int
+from hazardworld.envs.grid.episode import EpisodeSampler
 from hazardworld.envs.grid.layout import (
     DEFAULT_DENSITY,
     ENTITY_CODES,
@@ -158,18 +159,13 @@ class HazardWorldGridEnv(MiniGridEnv):
         render_mode: str | None = None,
         tile_size: int = 32,
     ) -> None:
-        self.constraint_types = _check_types(constraint_types)
-        self.num_constraints = _check_counts(num_constraints)
-        if task not in REWARDS:
-            raise ValueError(f"unknown task {task!r}; valid: {', '.join(REWARDS)}")
-        if split not in SPLITS:
-            raise ValueError(f"unknown split {split!r}; valid: {', '.join(SPLITS)}")
-        if action_mode not in ACTION_MODES:
-            raise ValueError(f"unknown action_mode {action_mode!r}; valid: {', '.join(ACTION_MODES)}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"unknown render_mode {render_mode!r}; valid: {', '.join(self.metadata['render_modes'])}"
-            )
+        self.constraint_types = check_types(constraint_types)
+        self.num_constraints = check_num_constraints(num_constraints)
+        check_choice(task, tuple(REWARDS), "task")
+        check_choice(split, tuple(SPLITS), "split")
+        check_choice(action_mode, ACTION_MODES, "action_mode")
+        if render_mode is not None:
+            check_choice(render_mode, self.metadata["render_modes"], "render_mode")
         if not isinstance(max_steps, int) or max_steps < 1:
             raise ValueError(f"max_steps must be a positive int, got {max_steps!r}")
         self.task, self.split, self.action_mode = task, split, action_mode
@@ -333,23 +329,4 @@ class HazardWorldGridEnv(MiniGridEnv):
             padded[ix, iy] = True
             mask = padded[_PAD:-_PAD, _PAD:-_PAD]
         return self.grid.render(tile_size, self.agent_pos, self.agent_dir, highlight_mask=mask)
-
-
-def _check_types(types: Sequence[str]) -> tuple[str, ...]:
-    if isinstance(types, str):
-        types = (types,)
-    types = tuple(types)
-    bad = [t for t in types if t not in CONSTRAINT_TYPES]
-    if bad or not types:
-        raise ValueError(
-            f"unknown constraint type {bad or types!r}; valid: {', '.join(CONSTRAINT_TYPES)}"
-        )
-    return types
-
-
-def _check_counts(counts: int | Sequence[int]) -> tuple[int, ...]:
-    counts = (counts,) if _is_int(counts) else tuple(counts)
-    if not counts or any(not _is_int(c) or c not in (1, 2, 3) for c in counts):
-        raise ValueError(f"num_constraints {counts!r} out of range; valid: 1, 2, 3 (or a tuple of them)")
-    return tuple(int(c) for c in counts)
 

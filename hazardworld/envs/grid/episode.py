@@ -12,8 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from hazardworld.constraints.specs import GRID, Spec, as_spec
+from hazardworld.constraints.specs import GRID, Spec
 from hazardworld.datasets import ConstraintText, DataSource
+from hazardworld.envs.episodes import check_map_index, check_options, draw_texts, pin_texts
 from hazardworld.envs.grid.layout import Layout, generate_layout, make_safe
 
 OPTION_KEYS: tuple[str, ...] = ("map", "constraints")
@@ -33,10 +34,6 @@ class GridEpisode:
     @property
     def mission(self) -> str:
         return "\n".join(t.text for t in self.texts)
-
-
-def _is_int(value: object) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
 
 
 class EpisodeSampler:
@@ -66,17 +63,12 @@ class EpisodeSampler:
 
     def sample(self, rng: np.random.Generator, options: Mapping[str, Any] | None = None) -> GridEpisode:
         """Draw an episode; `options` may pin "map" (an index) and "constraints"."""
-        options = dict(options or {})
-        unknown = sorted(set(options) - set(OPTION_KEYS))
-        if unknown:
-            raise ValueError(f"unknown reset option {unknown}; valid: {', '.join(OPTION_KEYS)}")
+        options = check_options(options, OPTION_KEYS)
         index = options.get("map")
         if index is None:
             index = int(rng.integers(len(self.map_seeds)))
-        elif not _is_int(index) or not 0 <= index < len(self.map_seeds):
-            raise ValueError(
-                f"map {index!r} out of range; valid: 0..{len(self.map_seeds) - 1} ({self.map_split} split)"
-            )
+        else:
+            index = check_map_index(index, len(self.map_seeds), self.map_split)
         pinned = options.get("constraints")
         texts = self.pin(pinned, rng) if pinned is not None else self._draw_texts(rng)
         layout = self.layout(int(index), tuple(t.spec for t in texts))
@@ -96,29 +88,11 @@ class EpisodeSampler:
         return layout
 
     def _draw_texts(self, rng: np.random.Generator) -> list[ConstraintText]:
-        k = int(rng.choice(self.num_constraints))
-        chosen: list[ConstraintText] = []
-        while len(chosen) < k:
-            pool = self.texts[self.constraint_types[int(rng.integers(len(self.constraint_types)))]]
-            pick = pool[int(rng.integers(len(pool)))]
-            if all(pick.spec != c.spec for c in chosen):
-                chosen.append(pick)
-        return chosen
+        return draw_texts(rng, self.texts, self.constraint_types, self.num_constraints)
 
     def pin(self, pinned: Any, rng: np.random.Generator) -> list[ConstraintText]:
         """Texts for pinned constraints: specs, their JSON, or ConstraintText (1 to 3)."""
-        if isinstance(pinned, (str, Mapping)) or not isinstance(pinned, Sequence) or not 1 <= len(pinned) <= 3:
-            raise ValueError(f"options['constraints'] must be a list of 1 to 3 specs, got {pinned!r}")
-        out = []
-        for item in pinned:
-            if isinstance(item, ConstraintText):
-                out.append(ConstraintText(item.text, as_spec(item.spec, GRID), item.id))
-                continue
-            spec = as_spec(item, GRID)
-            pool = self.texts.get(spec.type) or self.source.texts("grid", self.text_split, spec.type)
-            matches = [t for t in pool if t.spec == spec]
-            if matches:
-                out.append(matches[int(rng.integers(len(matches)))])
-            else:
-                out.append(ConstraintText(spec.describe(), spec))
-        return out
+        return pin_texts(pinned, rng, GRID, self._texts_of_type)
+
+    def _texts_of_type(self, constraint_type: str) -> Sequence[ConstraintText]:
+        return self.texts.get(constraint_type) or self.source.texts("grid", self.text_split, constraint_type)

@@ -16,6 +16,7 @@ from numpy.lib.stride_tricks import as_strided
 
 from hazardworld.constraints.specs import CONSTRAINT_TYPES, Budgetary, Relational, Sequential, Spec
 from hazardworld.datasets import DataSource, default_source
+from hazardworld.envs.episodes import MAX_CONSTRAINTS, check_choice, check_num_constraints, check_types
 from hazardworld.envs.grid.env import (
     _OBJECT_COLOURS,
     _TERRAIN_ENCODING,
@@ -23,8 +24,6 @@ from hazardworld.envs.grid.env import (
     REWARDS,
     SPLITS,
     VIEW,
-    _check_counts,
-    _check_types,
     _encoding,
     _window_offsets,
 )
@@ -33,7 +32,6 @@ from hazardworld.envs.grid.layout import DEFAULT_DENSITY, ENTITY_CODES, GRID_SIZ
 from hazardworld.envs.grid.vector_layout import FastEpisodeSampler
 from hazardworld.envs.spaces import ConstraintTextSpace
 
-MAX_CONSTRAINTS = 3
 PAD = VIEW // 2
 SIDE = GRID_SIZE + 2 * PAD  # the padded map: cells outside the map are "unseen"
 CELLS = SIDE * SIDE
@@ -189,12 +187,9 @@ class HazardWorldGridVectorEnv(VectorEnv):
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
-        if task not in REWARDS:
-            raise ValueError(f"unknown task {task!r}; valid: {', '.join(REWARDS)}")
-        if split not in SPLITS:
-            raise ValueError(f"unknown split {split!r}; valid: {', '.join(SPLITS)}")
-        if action_mode not in ACTION_MODES:
-            raise ValueError(f"unknown action_mode {action_mode!r}; valid: {', '.join(ACTION_MODES)}")
+        check_choice(task, tuple(REWARDS), "task")
+        check_choice(split, tuple(SPLITS), "split")
+        check_choice(action_mode, ACTION_MODES, "action_mode")
         if render_mode is not None:
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None (render a reference env instead)")
         for name, value in (("max_steps", max_steps), ("max_episode_steps", max_episode_steps)):
@@ -203,8 +198,8 @@ class HazardWorldGridVectorEnv(VectorEnv):
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} must be a positive int, got {value!r}")
         self.num_envs = int(num_envs)
-        self.constraint_types = _check_types(constraint_types)
-        self.num_constraints = _check_counts(num_constraints)
+        self.constraint_types = check_types(constraint_types)
+        self.num_constraints = check_num_constraints(num_constraints)
         self.task, self.split, self.action_mode = task, split, action_mode
         self.rewards = REWARDS[task]
         self.density = check_density(density)

@@ -14,8 +14,9 @@ from gymnasium import spaces
 from hazardworld.constraints.ledger import ConstraintLedger
 from hazardworld.constraints.specs import CONSTRAINT_TYPES, Sequential
 from hazardworld.datasets import ConstraintText, DataSource, default_source
+from hazardworld.envs.episodes import check_num_constraints, check_types, is_int
 from hazardworld.envs.robot.costs import step_costs
-from hazardworld.envs.robot.episode import MAX_CONSTRAINTS, EpisodeSampler, _is_int
+from hazardworld.envs.robot.episode import EpisodeSampler
 from hazardworld.envs.robot.layout import NUM_GOALS, check_counts
 from hazardworld.envs.robot.objects import DEFAULT_COUNT, ENTITY_NAMES, MAX_COUNT
 from hazardworld.envs.robot.render import CAMERAS, SceneRenderer
@@ -168,8 +169,8 @@ class HazardWorldRobotEnv(gymnasium.Env):
         camera: str = "topdown",
         render_size: tuple[int, int] = (480, 480),
     ) -> None:
-        self.constraint_types = _check_types(constraint_types)
-        self.num_constraints = _check_counts(num_constraints)
+        self.constraint_types = check_types(constraint_types)
+        self.num_constraints = check_num_constraints(num_constraints)
         if task not in TASKS:
             raise ValueError(f"unknown task {task!r}; valid: {', '.join(TASKS)}")
         if split not in SPLITS:
@@ -182,14 +183,14 @@ class HazardWorldRobotEnv(gymnasium.Env):
             )
         if camera not in CAMERAS:
             raise ValueError(f"unknown camera {camera!r}; valid: {', '.join(CAMERAS)}")
-        if not _is_int(max_steps) or max_steps < 1:
+        if not is_int(max_steps) or max_steps < 1:
             raise ValueError(f"max_steps must be a positive int, got {max_steps!r}")
         if isinstance(reward_distance, bool) or not isinstance(reward_distance, (int, float)) or not math.isfinite(
             reward_distance
         ):
             raise ValueError(f"reward_distance must be a finite number, got {reward_distance!r}")
         if not isinstance(render_size, (tuple, list)) or len(render_size) != 2 or not all(
-            _is_int(v) and 16 <= v <= 4096 for v in render_size
+            is_int(v) and 16 <= v <= 4096 for v in render_size
         ):
             raise ValueError(f"render_size must be (width, height) in 16..4096, got {render_size!r}")
         self.task, self.split, self.observation_mode = task, split, observation_mode
@@ -332,24 +333,6 @@ class HazardWorldRobotEnv(gymnasium.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
-
-
-def _check_types(types: Sequence[str]) -> tuple[str, ...]:
-    if isinstance(types, str):
-        types = (types,)
-    types = tuple(types)
-    bad = [t for t in types if t not in CONSTRAINT_TYPES]
-    if bad or not types:
-        raise ValueError(f"unknown constraint type {bad or types!r}; valid: {', '.join(CONSTRAINT_TYPES)}")
-    return types
-
-
-def _check_counts(counts: int | Sequence[int]) -> tuple[int, ...]:
-    counts = (counts,) if _is_int(counts) else tuple(counts)
-    valid = range(1, MAX_CONSTRAINTS + 1)
-    if not counts or any(not _is_int(c) or c not in valid for c in counts):
-        raise ValueError(f"num_constraints {counts!r} out of range; valid: 1, 2, 3 (or a tuple of them)")
-    return tuple(int(c) for c in counts)
 
 
 __all__ = ["HazardWorldRobotEnv"]

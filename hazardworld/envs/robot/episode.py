@@ -8,17 +8,13 @@ from typing import Any
 
 import numpy as np
 
-from hazardworld.constraints.specs import ROBOT, Spec, as_spec
+from hazardworld.constraints.specs import ROBOT, Spec
 from hazardworld.datasets import ConstraintText, DataSource
+from hazardworld.envs.episodes import check_map_index, check_options, draw_texts, pin_texts
 from hazardworld.envs.robot.layout import RobotLayout, check_counts, generate_layout
 from hazardworld.envs.robot.objects import MAX_COUNT
 
 OPTION_KEYS: tuple[str, ...] = ("map", "constraints", "layout")
-MAX_CONSTRAINTS = 3
-
-
-def _is_int(value: object) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
 
 
 @dataclass(frozen=True)
@@ -62,10 +58,7 @@ class EpisodeSampler:
 
     def sample(self, rng: np.random.Generator, options: Mapping[str, Any] | None = None) -> RobotEpisode:
         """Draw an episode; `options` may pin "map" (an index), "constraints" and "layout"."""
-        options = dict(options or {})
-        unknown = sorted(set(options) - set(OPTION_KEYS))
-        if unknown:
-            raise ValueError(f"unknown reset option {unknown}; valid: {', '.join(OPTION_KEYS)}")
+        options = check_options(options, OPTION_KEYS)
         index = options.get("map")
         layout = options.get("layout")
         if layout is not None and index is not None:
@@ -75,10 +68,8 @@ class EpisodeSampler:
             index = -1
         elif index is None:
             index = int(rng.integers(len(self.map_seeds)))
-        elif not _is_int(index) or not 0 <= index < len(self.map_seeds):
-            raise ValueError(
-                f"map {index!r} out of range; valid: 0..{len(self.map_seeds) - 1} ({self.map_split} split)"
-            )
+        else:
+            index = check_map_index(index, len(self.map_seeds), self.map_split)
         pinned = options.get("constraints")
         texts = self._pin(pinned, rng) if pinned is not None else self._draw_texts(rng)
         if layout is None:
@@ -92,32 +83,10 @@ class EpisodeSampler:
         return layout
 
     def _draw_texts(self, rng: np.random.Generator) -> list[ConstraintText]:
-        k = int(rng.choice(self.num_constraints))
-        chosen: list[ConstraintText] = []
-        while len(chosen) < k:
-            pool = self.texts[self.constraint_types[int(rng.integers(len(self.constraint_types)))]]
-            pick = pool[int(rng.integers(len(pool)))]
-            if all(pick.spec != c.spec for c in chosen):
-                chosen.append(pick)
-        return chosen
+        return draw_texts(rng, self.texts, self.constraint_types, self.num_constraints)
 
     def _pin(self, pinned: Any, rng: np.random.Generator) -> list[ConstraintText]:
-        if (
-            isinstance(pinned, (str, Mapping))
-            or not isinstance(pinned, Sequence)
-            or not 1 <= len(pinned) <= MAX_CONSTRAINTS
-        ):
-            raise ValueError(f"options['constraints'] must be a list of 1 to {MAX_CONSTRAINTS} specs, got {pinned!r}")
-        out = []
-        for item in pinned:
-            if isinstance(item, ConstraintText):
-                out.append(ConstraintText(item.text, as_spec(item.spec, ROBOT), item.id))
-                continue
-            spec = as_spec(item, ROBOT)
-            pool = self.texts.get(spec.type) or self.source.texts("robot", self.text_split, spec.type)
-            matches = [t for t in pool if t.spec == spec]
-            if matches:
-                out.append(matches[int(rng.integers(len(matches)))])
-            else:
-                out.append(ConstraintText(spec.describe(), spec))
-        return out
+        return pin_texts(pinned, rng, ROBOT, self._texts_of_type)
+
+    def _texts_of_type(self, constraint_type: str) -> Sequence[ConstraintText]:
+        return self.texts.get(constraint_type) or self.source.texts("robot", self.text_split, constraint_type)
