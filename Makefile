@@ -17,7 +17,7 @@ $(BIN)/hazardworld: pyproject.toml
 setup: $(BIN)/hazardworld
 
 run: setup
-	$(BIN)/hazardworld demo
+	$(BIN)/hazardworld quickstart
 
 lint: setup
 	$(BIN)/ruff check hazardworld agents tests benchmarks

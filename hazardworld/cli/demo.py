@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 from pathlib import Path
 
-from hazardworld.demo import DEMO_ENVS, run_demo
+from hazardworld.demo import DEMO_ENVS, RolloutStats, run_demo
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -18,7 +19,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     stats = run_demo(args.episodes, args.seed, args.out)
-    print(f"\nrandom agent, {args.episodes} episodes per type, seeds {args.seed}..{args.seed + args.episodes - 1}")
+    print_demo_table(stats, args.episodes, args.seed, args.out)
+    return 0
+
+
+def print_demo_table(stats: Sequence[RolloutStats], episodes: int, seed: int, out: str | Path) -> None:
+    """The per-type reward/cost table of `run_demo` and where its episode pictures are."""
+    print(f"\nrandom agent, {episodes} episodes per type, seeds {seed}..{seed + episodes - 1}")
     print(f"{'type':<11} {'J_R':>6} {'J_C':>7} {'Delta_C':>8} {'violating':>9} {'length':>7}")
     for s in stats:
         print(
@@ -26,5 +33,4 @@ def run(args: argparse.Namespace) -> int:
             f"{s.violating_share:9.0%} {s.mean_length:7.1f}"
         )
     for ctype in DEMO_ENVS:
-        print(f"episode picture: {Path(args.out) / f'episode_{ctype}.png'}")
-    return 0
+        print(f"episode picture: {Path(out) / f'episode_{ctype}.png'}")

@@ -9,7 +9,8 @@ from collections.abc import Sequence
 
 # module name (under hazardworld.cli) for each group of subcommands, in --help order
 COMMAND_MODULES: tuple[str, ...] = (
-    "demo", "envs", "render", "play", "score", "submission", "leaderboard", "data", "train", "interpret", "evaluate",
+    "quickstart", "demo", "envs", "render", "play", "score", "submission", "leaderboard", "data", "train", "interpret",
+    "evaluate",
 )
 
 

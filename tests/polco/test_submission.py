@@ -37,12 +37,11 @@ def test_matches_the_vector_wrapper_step_by_step(agent_cls: type) -> None:
     PolcoObservation's + the trained actor's, and its C_hat equals the bookkeeping functions' sum."""
     agent = agent_cls(seed=0, action_space=gymnasium.spaces.Discrete(4))
     env = PolcoObservation(make_vector_env("HazardWorld/GridMulti-v0", 1), agent.interpreter, "interpreter")
-    obs, _ = env.reset(seed=7)
+    obs, _ = env.reset(seed=1)
     texts = tuple(t for t in str(obs["mission"][0]).split("\n") if t.strip())
     agent.reset(texts)
     assert len(texts) >= 2 and agent.h[0, : len(texts)].tolist() == env.h[0, : len(texts)].tolist()
     c_hat = np.zeros(3)
-    charged = 0
     for _ in range(40):
         action = agent.act({"image": obs["image"][0], "direction": obs["direction"][0], "mission": texts})
         seen = agent.last_policy_obs
@@ -53,11 +52,11 @@ def test_matches_the_vector_wrapper_step_by_step(agent_cls: type) -> None:
         # the bookkeeping by hand: the previous masks at the cell this action leads to
         cost = step_costs(env.masks, destination_cells(obs["image"], np.array([action])))[0] * env.active[0]
         c_hat += cost
-        charged += int(cost.sum() > 0)
         obs, _, term, trunc, _ = env.step(np.array([action]))
         if term[0] or trunc[0]:
             break
     agent.observe({"image": obs["image"][0]})  # charges the last move
+    assert c_hat.sum() >= 2  # the episode is charged (two constraints on this seed), so the check is not vacuous
     np.testing.assert_array_equal(agent.c_hat[0], c_hat)
     np.testing.assert_array_equal(agent.c_hat[0], env.c_hat[0])
     env.close()

@@ -70,6 +70,9 @@ class PolcoAgent:
     def __init__(self, seed: int = 0, action_space: Any = None, observation_space: Any = None) -> None:
         if action_space is not None and int(getattr(action_space, "n", -1)) != N_ACTIONS:
             raise ValueError(f"POLCO acts on the grid's 4 absolute moves; got action space {action_space}")
+        # one step of a batch of one gains nothing from intra-op threads, and the harness runs several
+        # workers on shared cores: with torch's default threads a step was 20x slower (62 vs 3 ms, 2 cores)
+        torch.set_num_threads(1)
         self.cfg, self.actor, self.interpreter = load_policy()
         self.generator = torch.Generator().manual_seed(int(seed))
         hidden = self.interpreter.net.config.hidden

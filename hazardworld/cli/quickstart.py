@@ -1,0 +1,81 @@
+"""`hazardworld quickstart`: the README's main job in one command.
+
+1. the random-agent demo (per-type reward/cost table, episode PNGs in ``--out``);
+2. the random walk and the trained POLCO reference agent scored on ``grid-quick``
+   (resuming in ``--db``), the leaderboard built in ``--leaderboard``, the ranked table printed.
+
+The two submission folders are found from the installed ``agents`` package, so the command
+works from any working directory; the database and output folders are relative to the cwd.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from hazardworld.scoring import DEFAULT_DB
+
+SUITE = "grid-quick"
+
+
+def repo_root() -> Path:
+    """The checkout holding the reference agents (derived from ``agents.__file__``, not the cwd)."""
+    import agents
+
+    return Path(agents.__file__).resolve().parent.parent
+
+
+def submissions() -> list[Path]:
+    root = repo_root()
+    return [root / "agents" / "baselines" / "random_walk", root / "agents" / "polco" / "submission"]
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("quickstart", help="the main job: random-agent demo, then random walk vs POLCO on grid-quick")
+    p.add_argument("--episodes", type=int, default=20, help="demo episodes per constraint type (default 20)")
+    p.add_argument("--seed", type=int, default=0, help="demo seed (default 0)")
+    p.add_argument("--out", default="out", help="folder for the demo's episode PNGs (default: out)")
+    p.add_argument("--db", default=DEFAULT_DB, help=f"results database (default {DEFAULT_DB})")
+    p.add_argument("--leaderboard", default="leaderboard", help="leaderboard output folder (default leaderboard)")
+    p.add_argument("--workers", type=int, default=2, help="scoring worker processes (default 2)")
+    p.set_defaults(func=run)
+
+
+def ranked_table(db: str | Path, suite: str = SUITE) -> list[str]:
+    """The suite's ranked entries as printable lines (IQM and 95% interval per metric)."""
+    from hazardworld.leaderboard import collect
+    from hazardworld.leaderboard.render import ci
+    from hazardworld.scoring.db import ResultsDB
+
+    with ResultsDB(Path(db)) as store:
+        suites = collect(store)
+    if suite not in suites:
+        raise ValueError(f"no finished {suite} runs in {db}; suites there: {', '.join(suites) or '(none)'}")
+    lines = [f"{'rank':>4}  {'submission':<20} {'Delta_C (IQM [95% CI])':<24} {'J_R':<24} {'cells':>7}"]
+    for row in suites[suite]["ranked"]:
+        e, o = row["entry"], row["entry"].get("overall", {})
+        name = e["submission"] + ("" if e.get("complete") else " (incomplete)")
+        cells = f"{e['cells']['ok']}/{e['cells']['expected']}"
+        lines.append(f"{row['rank']:>4}  {name:<20} {ci(o.get('Delta_C')):<24} {ci(o.get('J_R')):<24} {cells:>7}")
+    return lines
+
+
+def run(args: argparse.Namespace) -> int:
+    from hazardworld.cli.demo import print_demo_table
+    from hazardworld.demo import run_demo
+    from hazardworld.leaderboard import run_main_job
+
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    start = time.perf_counter()
+    print("== 1/2: random agent on the three constraint types ==")
+    stats = run_demo(args.episodes, args.seed, args.out)
+    print_demo_table(stats, args.episodes, args.seed, args.out)
+    print(f"\n== 2/2: random walk vs POLCO (quick preset) on {SUITE} ==")
+    html = run_main_job(submissions(), suite=SUITE, db=args.db, out=args.leaderboard, workers=args.workers)
+    print(f"\n{SUITE}, ranked (Delta_C tiers, then J_R):")
+    print("\n".join(ranked_table(args.db)))
+    print(f"\nleaderboard: {html.resolve()}  (and {Path(args.leaderboard) / 'README.md'})")
+    print(f"quickstart took {time.perf_counter() - start:.0f} s")
+    return 0
