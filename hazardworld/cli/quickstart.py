@@ -14,8 +14,6 @@ import argparse
 import time
 from pathlib import Path
 
-from hazardworld.scoring import DEFAULT_DB
-
 SUITE = "grid-quick"
 
 
@@ -36,8 +34,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--episodes", type=int, default=20, help="demo episodes per constraint type (default 20)")
     p.add_argument("--seed", type=int, default=0, help="demo seed (default 0)")
     p.add_argument("--out", default="out", help="folder for the demo's episode PNGs (default: out)")
-    p.add_argument("--db", default=DEFAULT_DB, help=f"results database (default {DEFAULT_DB})")
-    p.add_argument("--leaderboard", default="leaderboard", help="leaderboard output folder (default leaderboard)")
+    # under out/ so that a quick run never overwrites the committed leaderboard/ (all suites)
+    p.add_argument("--db", default="out/results.db", help="results database (default out/results.db)")
+    p.add_argument(
+        "--leaderboard", default="out/leaderboard", help="leaderboard output folder (default out/leaderboard)"
+    )
     p.add_argument("--workers", type=int, default=2, help="scoring worker processes (default 2)")
     p.set_defaults(func=run)
 

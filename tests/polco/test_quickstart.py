@@ -30,7 +30,7 @@ def test_submissions_resolve_from_any_cwd(tmp_path: Path) -> None:
 def test_quickstart_is_the_first_command_with_its_defaults() -> None:
     assert COMMAND_MODULES[0] == "quickstart"
     args = build_parser().parse_args(["quickstart"])
-    assert (args.db, args.leaderboard, args.out, args.workers) == ("results.db", "leaderboard", "out", 2)
+    assert (args.db, args.leaderboard, args.out, args.workers) == ("out/results.db", "out/leaderboard", "out", 2)
 
 
 def test_ranked_table_names_the_missing_suite(tmp_path: Path) -> None:
