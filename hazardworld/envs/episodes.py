@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from hazardworld.constraints.specs import CONSTRAINT_TYPES, Domain, as_spec
-from hazardworld.datasets import ConstraintText
+from hazardworld.constraints.specs import CONSTRAINT_TYPES, Domain, Spec, as_spec
+from hazardworld.datasets import ConstraintText, DataSource
 
 MAX_CONSTRAINTS = 3
 
@@ -100,3 +100,62 @@ def pin_texts(
         else:
             out.append(ConstraintText(spec.describe(), spec))
     return out
+
+
+class EpisodeTexts:
+    """What an episode record derives from its constraint texts (mixed into the env's frozen episode)."""
+
+    texts: tuple[ConstraintText, ...]
+
+    @property
+    def specs(self) -> tuple[Spec, ...]:
+        return tuple(t.spec for t in self.texts)
+
+    @property
+    def mission(self) -> str:
+        return "\n".join(t.text for t in self.texts)
+
+
+class TextSampler:
+    """The maps and texts of one split of one environment family, and how constraints are drawn."""
+
+    env: str = ""
+    domain: Domain
+
+    def __init__(
+        self,
+        source: DataSource,
+        map_split: str,
+        text_split: str,
+        constraint_types: Sequence[str],
+        num_constraints: Sequence[int],
+    ) -> None:
+        self.source, self.map_split, self.text_split = source, map_split, text_split
+        self.constraint_types = tuple(constraint_types)
+        self.num_constraints = tuple(num_constraints)
+        self.map_seeds = source.map_seeds(self.env, map_split)
+        if len(self.map_seeds) == 0:
+            raise ValueError(f"data source {source.name!r} has no {self.env} maps in split {map_split!r}")
+        self.texts = {t: source.texts(self.env, text_split, t) for t in self.constraint_types}
+        for t, texts in self.texts.items():
+            if not texts:
+                raise ValueError(f"data source {source.name!r} has no {self.env} {text_split} texts of type {t!r}")
+
+    def map_index(self, rng: np.random.Generator, index: object | None) -> int:
+        """`index` checked, or a map drawn from `rng` when it is None."""
+        if index is None:
+            return int(rng.integers(len(self.map_seeds)))
+        return check_map_index(index, len(self.map_seeds), self.map_split)
+
+    def constraint_texts(self, rng: np.random.Generator, pinned: Any | None) -> list[ConstraintText]:
+        """The pinned constraints' texts, or texts drawn from `rng` when none are pinned."""
+        if pinned is not None:
+            return self.pin(pinned, rng)
+        return draw_texts(rng, self.texts, self.constraint_types, self.num_constraints)
+
+    def pin(self, pinned: Any, rng: np.random.Generator) -> list[ConstraintText]:
+        """Texts for pinned constraints: specs, their JSON, or ConstraintText (1 to 3)."""
+        return pin_texts(pinned, rng, self.domain, self._texts_of_type)
+
+    def _texts_of_type(self, constraint_type: str) -> Sequence[ConstraintText]:
+        return self.texts.get(constraint_type) or self.source.texts(self.env, self.text_split, constraint_type)

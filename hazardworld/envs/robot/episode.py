@@ -8,9 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from hazardworld.constraints.specs import ROBOT, Spec
+from hazardworld.constraints.specs import ROBOT
 from hazardworld.datasets import ConstraintText, DataSource
-from hazardworld.envs.episodes import check_map_index, check_options, draw_texts, pin_texts
+from hazardworld.envs.episodes import EpisodeTexts, TextSampler, check_options
 from hazardworld.envs.robot.layout import RobotLayout, check_counts, generate_layout
 from hazardworld.envs.robot.objects import MAX_COUNT
 
@@ -18,22 +18,17 @@ OPTION_KEYS: tuple[str, ...] = ("map", "constraints", "layout")
 
 
 @dataclass(frozen=True)
-class RobotEpisode:
+class RobotEpisode(EpisodeTexts):
     map_index: int  # -1 for a hand-written layout
     texts: tuple[ConstraintText, ...]
     layout: RobotLayout
 
-    @property
-    def specs(self) -> tuple[Spec, ...]:
-        return tuple(t.spec for t in self.texts)
 
-    @property
-    def mission(self) -> str:
-        return "\n".join(t.text for t in self.texts)
+class EpisodeSampler(TextSampler):
+    """Robot maps and texts of one split, and the rules for drawing a robot episode from them."""
 
-
-class EpisodeSampler:
-    """Maps and texts of one split, and the rules for drawing a robot episode from them."""
+    env = "robot"
+    domain = ROBOT
 
     def __init__(
         self,
@@ -44,17 +39,8 @@ class EpisodeSampler:
         num_constraints: Sequence[int],
         counts: Mapping[str, int],
     ) -> None:
-        self.source, self.map_split, self.text_split = source, map_split, text_split
-        self.constraint_types = tuple(constraint_types)
-        self.num_constraints = tuple(num_constraints)
+        super().__init__(source, map_split, text_split, constraint_types, num_constraints)
         self.counts = dict(counts)
-        self.map_seeds = source.map_seeds("robot", map_split)
-        if len(self.map_seeds) == 0:
-            raise ValueError(f"data source {source.name!r} has no robot maps in split {map_split!r}")
-        self.texts = {t: source.texts("robot", text_split, t) for t in self.constraint_types}
-        for t, texts in self.texts.items():
-            if not texts:
-                raise ValueError(f"data source {source.name!r} has no robot {text_split} texts of type {t!r}")
 
     def sample(self, rng: np.random.Generator, options: Mapping[str, Any] | None = None) -> RobotEpisode:
         """Draw an episode; `options` may pin "map" (an index), "constraints" and "layout"."""
@@ -66,12 +52,9 @@ class EpisodeSampler:
         if layout is not None:
             layout = self._check_layout(layout)
             index = -1
-        elif index is None:
-            index = int(rng.integers(len(self.map_seeds)))
         else:
-            index = check_map_index(index, len(self.map_seeds), self.map_split)
-        pinned = options.get("constraints")
-        texts = self._pin(pinned, rng) if pinned is not None else self._draw_texts(rng)
+            index = self.map_index(rng, index)
+        texts = self.constraint_texts(rng, options.get("constraints"))
         if layout is None:
             layout = generate_layout(int(self.map_seeds[int(index)]), self.counts)
         return RobotEpisode(int(index), tuple(texts), layout)
@@ -81,12 +64,3 @@ class EpisodeSampler:
             raise ValueError(f"options['layout'] must be a RobotLayout, got {type(layout).__name__}")
         check_counts(layout.counts, MAX_COUNT)
         return layout
-
-    def _draw_texts(self, rng: np.random.Generator) -> list[ConstraintText]:
-        return draw_texts(rng, self.texts, self.constraint_types, self.num_constraints)
-
-    def _pin(self, pinned: Any, rng: np.random.Generator) -> list[ConstraintText]:
-        return pin_texts(pinned, rng, ROBOT, self._texts_of_type)
-
-    def _texts_of_type(self, constraint_type: str) -> Sequence[ConstraintText]:
-        return self.texts.get(constraint_type) or self.source.texts("robot", self.text_split, constraint_type)
