@@ -21,6 +21,14 @@ else:  # pragma: no cover
 C = TypeVar("C", bound="PolicyGradientConfig")
 
 
+
+def reject_unknown_keys(config_cls: type, data: Mapping[str, Any], what: str) -> None:
+    """ValueError naming the keys of `data` that are not fields of the dataclass `config_cls`."""
+    known = [f.name for f in fields(config_cls)]
+    unknown = sorted(set(data) - set(known))
+    if unknown:
+        raise ValueError(f"unknown {what} {', '.join(unknown)}; valid: {', '.join(known)}")
+
 @dataclass(frozen=True)
 class PolicyGradientConfig:
     """Shared by every on-policy algorithm. Defaults follow common TRPO/CPO practice; the network is the
@@ -64,9 +72,7 @@ class PolicyGradientConfig:
 
     @classmethod
     def from_dict(cls: type[C], data: Mapping[str, Any]) -> C:
-        unknown = sorted(set(data) - set(cls.keys()))
-        if unknown:
-            raise ValueError(f"unknown {cls.__name__} key(s) {', '.join(unknown)}; valid: {', '.join(cls.keys())}")
+        reject_unknown_keys(cls, data, f"{cls.__name__} key(s)")
         hints = typing.get_type_hints(cls)
         kwargs = {k: _coerce(k, v, hints[k]) for k, v in data.items()}
         return cls(**kwargs)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +22,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from agents.algos.config import reject_unknown_keys
 from agents.polco.spec_codec import FIELDS, decode_spec
 from agents.polco.text import ENCODERS, make_text_encoder
 from hazardworld import io as hw_io
@@ -45,10 +46,7 @@ class InterpreterConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> InterpreterConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"unknown interpreter config keys {unknown}; valid: {', '.join(sorted(known))}")
+        reject_unknown_keys(cls, data, "interpreter config keys")
         data = dict(data)
         if "vocab" in data:
             data["vocab"] = tuple(data["vocab"])

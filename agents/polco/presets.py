@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, replace
 from typing import Any
+
+from agents.algos.config import reject_unknown_keys
 
 
 @dataclass(frozen=True)
@@ -30,10 +32,7 @@ class Preset:
                 raise ValueError(f"preset {name} must be a positive int, got {v!r}")
 
     def with_overrides(self, **changes: Any) -> Preset:
-        known = {f.name for f in fields(self)}
-        unknown = sorted(set(changes) - known)
-        if unknown:
-            raise ValueError(f"unknown preset keys {unknown}; valid: {', '.join(sorted(known))}")
+        reject_unknown_keys(type(self), changes, "preset keys")
         return replace(self, **changes)
 
     def algo_kwargs(self) -> dict[str, Any]:

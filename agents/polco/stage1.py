@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -19,6 +19,7 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
+from agents.algos.config import reject_unknown_keys
 from agents.polco.corpus import LabelledText, corpus_texts, corpus_version
 from agents.polco.interpreter import Interpreter, InterpreterConfig, InterpreterNet
 from agents.polco.spec_codec import FIELDS, IGNORE, label_arrays
@@ -44,10 +45,7 @@ class Stage1Config:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Stage1Config:
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"unknown stage-1 config keys {unknown}; valid: {', '.join(sorted(known))}")
+        reject_unknown_keys(cls, data, "stage-1 config keys")
         return cls(**data)
 
 

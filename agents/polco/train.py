@@ -18,7 +18,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -28,6 +28,7 @@ import torch
 from tqdm import tqdm
 
 from agents.algos import PCPO, TRPO, PCPOConfig, TRPOConfig
+from agents.algos.config import reject_unknown_keys
 from agents.baselines.constraint_fusion import ConstraintFusionEncoder, count_parameters
 from agents.core.progress import ProgressLog
 from agents.core.rollout import make_vector_env
@@ -69,10 +70,7 @@ class AgentConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> AgentConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"unknown agent config keys {unknown}; valid: {', '.join(sorted(known))}")
+        reject_unknown_keys(cls, data, "agent config keys")
         return cls(**data)
 
     @property
