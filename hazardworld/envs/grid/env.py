@@ -62,6 +62,7 @@ def _window_offsets(direction: int | None) -> tuple[np.ndarray, np.ndarray]:
     return right[0] * i - fwd[0] * j, right[1] * i - fwd[1] * j
 
 
+_TILE_NAMES = {code: name for name, code in ENTITY_CODES.items()}
 _NORTH_UP = _window_offsets(None)
 _EGOCENTRIC = [_window_offsets(d) for d in range(4)]
 
@@ -233,7 +234,7 @@ class HazardWorldGridEnv(MiniGridEnv):
             if code == WALL:
                 self.grid.set(x, y, Wall())
             elif code != FLOOR:
-                name = next(n for n, c in ENTITY_CODES.items() if c == code)
+                name = _TILE_NAMES[int(code)]
                 self.grid.set(x, y, TILE_CLASSES[name]())
         self.objects: dict[tuple[int, int], str] = {}
         for name, (x, y) in layout.objects.items():
@@ -285,8 +286,7 @@ class HazardWorldGridEnv(MiniGridEnv):
         self.ledger.record(costs)
         code = int(self.terrain[x, y])
         if code != FLOOR:
-            touched = {n for n, c in ENTITY_CODES.items() if c == code}
-            for i in self.ledger.update_triggers(touched):
+            for i in self.ledger.update_triggers({_TILE_NAMES[code]}):
                 self._set_cost_map(i, self.ledger.specs[i])
         terminated = self._positive_left == 0
         truncated = self.step_count >= self.max_steps
