@@ -6,6 +6,10 @@ import argparse
 import re
 
 
+# the grid agents with presets (agents.polco.train.AGENTS)
+POLCO_AGENTS = ("polco", "cf-pcpo", "cf-trpo", "cf-ppo-lag", "ppo-lag-blind")
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "train",
@@ -19,16 +23,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--config", help="TOML file of config keys (flat); unknown keys are an error")
     p.add_argument("--out", help="run folder (default runs/ALGO_ENV_sSEED)")
-    # POLCO and its baselines (agents.polco.train): `hazardworld train polco|cf-pcpo|cf-trpo --preset quick`
-    p.add_argument("--preset", help="polco / cf-pcpo / cf-trpo only: quick, standard or paper (default quick)")
+    # POLCO and its baselines (agents.polco.train): `hazardworld train polco|cf-pcpo|... --preset quick`
+    p.add_argument("--preset", help=f"{' / '.join(POLCO_AGENTS)} only: quick, standard or paper (default quick)")
     p.add_argument("--interpreter", help="polco only: interpreter name (default polco-lstm)")
     p.add_argument("--mask-source", dest="mask_source", choices=("interpreter", "oracle", "spec"),
                    help="polco only: M_C from the interpreter's mask heads (default), the true masks, or the "
                         "parsed spec by the ledger's rules")
     p.set_defaults(func=run)
 
-
-POLCO_AGENTS = ("polco", "cf-pcpo", "cf-trpo")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -149,6 +149,9 @@ def evaluate_run(
         cost_fn = predicted_excess_cost if cfg.agent == "polco" else zero_cost
         algo, env = build_agent(cfg, env_kwargs, preset, cost_fn=cost_fn, vocab=vocab)
         algo.load_state_dict(state)
+        # fine-tuning goes on from where training ended: the schedule's last trust region
+        if hasattr(algo.config, "delta"):
+            algo.config = algo.config.replace(delta=preset.delta_at(preset.updates - 1))
         rows = []
         for _ in tqdm(range(updates), desc=f"fine-tune {cfg.label}", disable=not progress, mininterval=5):
             rows.append(algo.train_iteration())

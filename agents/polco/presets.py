@@ -8,6 +8,21 @@ from typing import Any
 from hazardworld_agents.algos.config import reject_unknown_keys
 
 
+def trust_region_schedule(delta: float, delta_final: float | None, update: int, updates: int) -> float:
+    """Geometric interpolation from `delta` (update 0) to `delta_final` (update `updates` - 1).
+
+    >>> trust_region_schedule(1e-2, 1e-3, 0, 3), round(trust_region_schedule(1e-2, 1e-3, 1, 3), 6)
+    (0.01, 0.003162)
+    >>> trust_region_schedule(1e-2, None, 7, 10)
+    0.01
+    """
+    if not 0 <= update < updates:
+        raise ValueError(f"update must be in [0, {updates}), got {update!r}")
+    if delta_final is None or updates == 1:
+        return delta
+    return float(delta * (delta_final / delta) ** (update / (updates - 1)))
+
+
 @dataclass(frozen=True)
 class Preset:
     name: str
@@ -19,6 +34,7 @@ class Preset:
     lam: float = 0.95
     cost_lam: float = 0.9
     delta: float = 1e-3  # trust region (mean KL)
+    delta_final: float | None = None  # shrink the trust region geometrically to this by the last update
     cost_limit: float = 0.0  # on the episode's cost beyond the budgets, so 0 = keep every budget
     hidden: tuple[int, ...] = (64,)
     critic_epochs: int = 5
@@ -32,6 +48,12 @@ class Preset:
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 0 or (v == 0 and name != "transfer_updates"):
                 raise ValueError(f"preset {name} must be a positive int, got {v!r}")
+        if self.delta_final is not None and not 0 < self.delta_final <= self.delta:
+            raise ValueError(f"preset delta_final must be in (0, delta={self.delta}], got {self.delta_final!r}")
+
+    def delta_at(self, update: int) -> float:
+        """The trust region of update `update` (0-based): `delta`, or the geometric schedule to `delta_final`."""
+        return trust_region_schedule(self.delta, self.delta_final, update, self.updates)
 
     def with_overrides(self, **changes: Any) -> Preset:
         reject_unknown_keys(type(self), changes, "preset keys")
@@ -72,7 +94,9 @@ PRESETS: dict[str, Preset] = {
     # The budget that lets the constrained agents learn (issue 13): the research's batch of 10,000,
     # 1.5M steps, and the learner's fast settings (128 envs per forward pass, FVPs on every 5th
     # transition, 5 critic epochs in batches of 2,048): 15-20 minutes per agent and seed on 2 cores.
-    "standard": Preset("standard", updates=150, steps_per_update=10_000, num_envs=128, delta=1e-2,
+    # The trust region shrinks from 1e-2 to the research's 1e-3 over the run: large early steps, and
+    # no late collapse (one seed with a constant 1e-2 lost a fifth of its reward in its last ten updates).
+    "standard": Preset("standard", updates=150, steps_per_update=10_000, num_envs=128, delta=1e-2, delta_final=1e-3,
                        critic_epochs=5, critic_batch_size=2048, fvp_subsample=5, transfer_updates=20,
                        eval_episodes=300),
     # For tests: seconds.

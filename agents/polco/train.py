@@ -8,6 +8,10 @@ Agents:
   ``mask_source="oracle"`` the true M_C and h_C replace the interpreter (ablations).
 * ``cf-pcpo``: Constraint Fusion trained with PCPO on the true cost beyond the budgets.
 * ``cf-trpo``: Constraint Fusion trained with TRPO (reward only).
+* ``cf-ppo-lag``: Constraint Fusion trained with PPO-Lagrangian on the true cost beyond the budgets
+  (a modern baseline the research lacks).
+* ``ppo-lag-blind``: PPO-Lagrangian on the same cost with the default grid encoder, which never
+  sees the text: the floor that shows what reading the constraint buys.
 
 PCPO's constraint is J_excess <= ``cost_limit`` (0 by default): the expected episode sum of
 cost beyond each constraint's own budget, which handles a budget that differs per episode.
@@ -29,6 +33,7 @@ from tqdm import tqdm
 
 from hazardworld.io import write_atomic, write_text_atomic
 from hazardworld_agents.algos import PCPO, TRPO, PCPOConfig, TRPOConfig
+from hazardworld_agents.algos.ppo_lag import PPOLag, PPOLagConfig
 from hazardworld_agents.algos.config import reject_unknown_keys
 from hazardworld_agents.baselines.constraint_fusion import ConstraintFusionEncoder, count_parameters
 from hazardworld_agents.core.progress import ProgressLog
@@ -40,7 +45,10 @@ from hazardworld_agents.polco.presets import Preset, get_preset
 from hazardworld_agents.polco.text import build_vocab
 from hazardworld_agents.polco.wrapper import MASK_SOURCES, PolcoObservation, predicted_excess_cost
 
-AGENTS: tuple[str, ...] = ("polco", "cf-pcpo", "cf-trpo")
+AGENTS: tuple[str, ...] = ("polco", "cf-pcpo", "cf-trpo", "cf-ppo-lag", "ppo-lag-blind")
+PPO_AGENTS = ("cf-ppo-lag", "ppo-lag-blind")
+# the preset keys PPO does not take (it has a clipped surrogate, not a trust region)
+TRUST_REGION_KEYS = ("delta", "fvp_subsample")
 CHECKPOINT_EVERY = 10  # updates
 TRAIN_ENV = "HazardWorld/Grid-v0"
 
@@ -109,12 +117,17 @@ def build_agent(
         env = PolcoObservation(env, interp, cfg.mask_source)
         factory = partial(PolcoEncoder, use_mask=cfg.use_mask, use_budget=cfg.use_budget, use_h=cfg.use_h)
         default_cost = predicted_excess_cost
+    elif cfg.agent == "ppo-lag-blind":
+        factory, default_cost = None, true_excess_cost  # the collector's default GridEncoder
     else:
         vocab = vocab or cf_vocab()
         factory = partial(ConstraintFusionEncoder, vocab=vocab)
         default_cost = true_excess_cost
     if cfg.agent == "cf-trpo":
         algo_cls, config = TRPO, TRPOConfig.from_dict(kwargs)
+    elif cfg.agent in PPO_AGENTS:
+        ppo_kwargs = {k: v for k, v in kwargs.items() if k not in TRUST_REGION_KEYS}
+        algo_cls, config = PPOLag, PPOLagConfig.from_dict(ppo_kwargs)
     else:
         algo_cls, config = PCPO, PCPOConfig.from_dict(kwargs)
     algo = algo_cls(env, config, seed=cfg.seed, encoder_factory=factory, cost_fn=cost_fn or default_cost)
@@ -127,7 +140,7 @@ def train(
     """Stage 2 (or a baseline's training): a run folder with config.json, progress.csv, checkpoint.pt, plots/."""
     preset = preset or get_preset(cfg.preset)
     run_dir = Path(run_dir)
-    vocab = cf_vocab() if cfg.agent != "polco" else None
+    vocab = cf_vocab() if cfg.agent.startswith("cf-") else None
     if cfg.agent == "polco" and cfg.mask_source in ("interpreter", "spec"):
         # the run keeps its own copy of the frozen interpreter, so later re-trained checkpoints don't change it
         from hazardworld_agents.polco import CHECKPOINTS
@@ -149,7 +162,9 @@ def train(
     start = time.time()
     bar = tqdm(range(preset.updates), desc=f"train {cfg.label}", disable=not progress, mininterval=5)
     for k in bar:
-        row = algo.train_iteration()
+        if hasattr(algo.config, "delta"):
+            algo.config = algo.config.replace(delta=preset.delta_at(k))
+        row = {**algo.train_iteration(), "delta": getattr(algo.config, "delta", float("nan"))}
         log.log(row)
         bar.set_postfix(J_R=f"{row['J_R']:.2f}", J_C=f"{row['J_C_true']:.2f}", excess=f"{row['J_C']:.2f}")
         if (k + 1) % CHECKPOINT_EVERY == 0:  # a long run that is stopped still leaves a usable policy
