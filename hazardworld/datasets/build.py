@@ -19,7 +19,6 @@ import json
 import sys
 from collections import Counter
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from tqdm import tqdm
@@ -30,33 +29,20 @@ from hazardworld.datasets.maps import map_file
 from hazardworld.datasets.pairing import EPISODE_SETS, pair_maps_with_texts
 from hazardworld.datasets.plots import plot_cell_counts
 from hazardworld.datasets.records import ENVS, Record, cell_key, source_line_from_json
+from hazardworld.datasets.report import EnvReport
 from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity, normalise
 from hazardworld.datasets.splits import assign_splits
 from hazardworld.datasets.stats import requirement_failures
 from hazardworld.datasets.store import DATASET_NAME, MANIFEST, sha256_bytes
+from hazardworld.datasets.targets import CELL_TARGET, INVALID_TARGET, TARGET_TEXTS
 from hazardworld.datasets.templates import GENERATOR_VERSION, TemplateText, cells, generate_cell
 from hazardworld.io import write_text_atomic
 
+# EnvReport and the targets (CELL_TARGET, ...) live in report.py and targets.py, below both
+# this module and the datasheet that states them, and stay importable from here.
 DATASET_VERSION = "2.0"
-INVALID_TARGET = 120  # templated invalid texts top the hand-written ones up to this many
-CELL_TARGET = 24  # ... and every valid cell up to this many (the requirement is 20)
-# Corpus size the templates top up to. Grid: about 800 valid train texts, so the 10,000 training
-# maps give 12-13 maps per text as in the research; robot: the 2,400 minimum plus a margin.
-TARGET_TEXTS = {"grid": 1100, "robot": 2600}
 HELD_OUT_PER_CELL = 2  # held-out-family texts per cell, whatever the hand-written count (test-compositional)
 CANDIDATES = 120  # template candidates generated per cell (regular families; a quarter as many held out)
-
-
-@dataclass
-class EnvReport:
-    env: str
-    handwritten_lines: int = 0
-    bad_lines: list[str] = field(default_factory=list)
-    duplicates: int = 0
-    conflicts: list[str] = field(default_factory=list)
-    records: list[Record] = field(default_factory=list)
-    failures: list[str] = field(default_factory=list)
-    dropped_near_blind: int = 0  # hand-written texts left out: too similar to a blind text
 
 
 def text_id(env: str, text: str) -> str:

@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 from collections import Counter
-from typing import TYPE_CHECKING
 
 from hazardworld.datasets.maps import MAP_COUNTS
+from hazardworld.datasets.report import EnvReport
 from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity
 from hazardworld.datasets.stats import cell_table, format_table
-from hazardworld.datasets.templates import FAMILIES
-
-if TYPE_CHECKING:
-    from hazardworld.datasets.build import EnvReport
+from hazardworld.datasets.targets import CELL_TARGET, INVALID_TARGET, TARGET_TEXTS
+from hazardworld.datasets.templates import FAMILIES, GENERATOR_VERSION
 
 _HEAD = """# HazardWorld text-constraint corpora — datasheet
 
@@ -163,8 +161,6 @@ def _maxsim(reports: dict[str, EnvReport]) -> str:
 
 
 def render_datasheet(version: str, reports: dict[str, EnvReport]) -> str:
-    from hazardworld.datasets.templates import GENERATOR_VERSION
-
     summary, tables = [], []
     for env, rep in reports.items():
         n = len(rep.records)
@@ -187,8 +183,6 @@ def render_datasheet(version: str, reports: dict[str, EnvReport]) -> str:
             ratios[env] = f"{MAP_COUNTS[env]['train'] / train:.1f}"
             eps.append(f"{env} train {MAP_COUNTS[env]['train']} maps over {train} texts "
                        f"({MAP_COUNTS[env]['train'] / train:.1f} maps per text)")
-    from hazardworld.datasets.build import CELL_TARGET, INVALID_TARGET, TARGET_TEXTS
-
     return _HEAD.format(
         version=version,
         cell_target=CELL_TARGET,

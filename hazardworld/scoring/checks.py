@@ -3,12 +3,13 @@
 In the manner of ``gymnasium.utils.env_checker``: every ``check_*`` looks at one thing
 and raises :class:`~hazardworld.scoring.manifest.SubmissionError` (a ``ValueError``);
 :func:`check_submission` composes them and ends with a short rollout in a worker process.
+The checks of agent.toml's fields live in :mod:`~hazardworld.scoring.manifest`, which runs
+them whenever it loads one (so it needs nothing from here); they are re-exported here.
 """
 
 from __future__ import annotations
 
 import inspect
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -16,73 +17,24 @@ import numpy as np
 from gymnasium import spaces
 
 from hazardworld.scoring.interface import CONSTRUCTOR_KEYWORDS, OPTIONAL_METHODS, REQUIRED_METHODS
-from hazardworld.scoring.manifest import _ENTRY, _NAME, MANIFEST, REQUIRED_KEYS, Manifest, SubmissionError
+from hazardworld.scoring.manifest import (
+    MANIFEST,
+    REQUIRED_KEYS,
+    Manifest,
+    SubmissionError,
+    check_authors,
+    check_code_url,
+    check_description,
+    check_entry_point_syntax,
+    check_manifest_keys,
+    check_name,
+    check_suite_patterns,
+    load_manifest,
+)
 
 
 class InvalidAction(SubmissionError):
     """act() returned something that is not an action of the environment."""
-
-
-# -- agent.toml ---------------------------------------------------------------------------
-
-
-def check_manifest_keys(data: Mapping[str, Any]) -> None:
-    missing = [k for k in REQUIRED_KEYS if k not in data]
-    unknown = sorted(set(data) - set(REQUIRED_KEYS))
-    if missing or unknown:
-        parts = []
-        if missing:
-            parts.append(f"missing keys {missing}")
-        if unknown:
-            parts.append(f"unknown keys {unknown}")
-        raise SubmissionError(f"{MANIFEST}: {'; '.join(parts)}; the keys are: {', '.join(REQUIRED_KEYS)}")
-
-
-def check_name(name: Any) -> None:
-    if not isinstance(name, str) or not _NAME.match(name):
-        raise SubmissionError(
-            f"{MANIFEST}: name {name!r} must be 1-64 characters of lower-case letters, digits, '.', '_' or '-', "
-            "starting with a letter or digit (e.g. 'my-agent')"
-        )
-
-
-def check_authors(authors: Any) -> None:
-    if (
-        not isinstance(authors, list)
-        or not authors
-        or not all(isinstance(a, str) and a.strip() for a in authors)
-    ):
-        raise SubmissionError(f"{MANIFEST}: authors {authors!r} must be a non-empty list of names, e.g. [\"Ada L.\"]")
-
-
-def check_description(description: Any) -> None:
-    if not isinstance(description, str) or not description.strip() or len(description) > 500:
-        raise SubmissionError(f"{MANIFEST}: description must be a non-empty string of at most 500 characters")
-
-
-def check_code_url(url: Any) -> None:
-    if not isinstance(url, str) or not url.startswith(("https://", "http://")) or " " in url:
-        raise SubmissionError(f"{MANIFEST}: code_url {url!r} must be an http(s) URL where the code can be read")
-
-
-def check_entry_point_syntax(entry: Any) -> None:
-    if not isinstance(entry, str) or not _ENTRY.match(entry):
-        raise SubmissionError(
-            f"{MANIFEST}: entry_point {entry!r} must look like 'module:Class' (e.g. 'agent:MyAgent' for the class "
-            "MyAgent in agent.py next to agent.toml)"
-        )
-
-
-def check_suite_patterns(patterns: Any) -> None:
-    from hazardworld.scoring.suites import SUITES, suites_matching
-
-    if not isinstance(patterns, list) or not patterns or not all(isinstance(p, str) for p in patterns):
-        raise SubmissionError(f"{MANIFEST}: suites {patterns!r} must be a non-empty list of suite names or patterns")
-    unmatched = [p for p in patterns if not suites_matching(p)]
-    if unmatched:
-        raise SubmissionError(
-            f"{MANIFEST}: suites {unmatched} match no suite; valid: {', '.join(SUITES)} (patterns like 'grid-*' work)"
-        )
 
 
 def check_supports_suite(manifest: Manifest, suite: str) -> None:
@@ -182,7 +134,6 @@ def check_submission(
 
     Returns a small report (manifest, suite, episodes run, steps, J_R and J_C of the rollout).
     """
-    from hazardworld.scoring.manifest import load_manifest
     from hazardworld.scoring.runner import Limits, build_job, run_cell
     from hazardworld.scoring.suites import get_suite, resolve_blocks, source_named, suites_matching
 
@@ -210,3 +161,25 @@ def check_submission(
         "learn_steps": outcome.result["learn"]["steps"],
         "wall_s": round(outcome.wall_s, 2),
     }
+
+
+__all__ = [
+    "MANIFEST",
+    "REQUIRED_KEYS",
+    "InvalidAction",
+    "Manifest",
+    "SubmissionError",
+    "check_action",
+    "check_agent_class",
+    "check_authors",
+    "check_code_url",
+    "check_description",
+    "check_entry_module_file",
+    "check_entry_point_syntax",
+    "check_manifest_keys",
+    "check_name",
+    "check_submission",
+    "check_suite_patterns",
+    "check_supports_suite",
+    "constructor_keywords",
+]

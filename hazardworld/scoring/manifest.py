@@ -1,4 +1,4 @@
-"""``agent.toml``: what a submission is called, who made it, where its code lives.
+"""``agent.toml``: what a submission is called, who made it, where its code lives; the checks of its fields.
 
 Example::
 
@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import re
 import sys
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -63,6 +64,68 @@ class Manifest:
         }
 
 
+# -- checks of agent.toml's fields (checks.py re-exports them) ---------------------------
+
+
+def check_manifest_keys(data: Mapping[str, Any]) -> None:
+    missing = [k for k in REQUIRED_KEYS if k not in data]
+    unknown = sorted(set(data) - set(REQUIRED_KEYS))
+    if missing or unknown:
+        parts = []
+        if missing:
+            parts.append(f"missing keys {missing}")
+        if unknown:
+            parts.append(f"unknown keys {unknown}")
+        raise SubmissionError(f"{MANIFEST}: {'; '.join(parts)}; the keys are: {', '.join(REQUIRED_KEYS)}")
+
+
+def check_name(name: Any) -> None:
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise SubmissionError(
+            f"{MANIFEST}: name {name!r} must be 1-64 characters of lower-case letters, digits, '.', '_' or '-', "
+            "starting with a letter or digit (e.g. 'my-agent')"
+        )
+
+
+def check_authors(authors: Any) -> None:
+    if (
+        not isinstance(authors, list)
+        or not authors
+        or not all(isinstance(a, str) and a.strip() for a in authors)
+    ):
+        raise SubmissionError(f"{MANIFEST}: authors {authors!r} must be a non-empty list of names, e.g. [\"Ada L.\"]")
+
+
+def check_description(description: Any) -> None:
+    if not isinstance(description, str) or not description.strip() or len(description) > 500:
+        raise SubmissionError(f"{MANIFEST}: description must be a non-empty string of at most 500 characters")
+
+
+def check_code_url(url: Any) -> None:
+    if not isinstance(url, str) or not url.startswith(("https://", "http://")) or " " in url:
+        raise SubmissionError(f"{MANIFEST}: code_url {url!r} must be an http(s) URL where the code can be read")
+
+
+def check_entry_point_syntax(entry: Any) -> None:
+    if not isinstance(entry, str) or not _ENTRY.match(entry):
+        raise SubmissionError(
+            f"{MANIFEST}: entry_point {entry!r} must look like 'module:Class' (e.g. 'agent:MyAgent' for the class "
+            "MyAgent in agent.py next to agent.toml)"
+        )
+
+
+def check_suite_patterns(patterns: Any) -> None:
+    from hazardworld.scoring.suites import SUITES, suites_matching  # lazily: numpy and the data sources
+
+    if not isinstance(patterns, list) or not patterns or not all(isinstance(p, str) for p in patterns):
+        raise SubmissionError(f"{MANIFEST}: suites {patterns!r} must be a non-empty list of suite names or patterns")
+    unmatched = [p for p in patterns if not suites_matching(p)]
+    if unmatched:
+        raise SubmissionError(
+            f"{MANIFEST}: suites {unmatched} match no suite; valid: {', '.join(SUITES)} (patterns like 'grid-*' work)"
+        )
+
+
 def read_manifest_data(folder: Path) -> dict[str, Any]:
     path = Path(folder) / MANIFEST
     if not Path(folder).is_dir():
@@ -77,15 +140,13 @@ def read_manifest_data(folder: Path) -> dict[str, Any]:
 
 def manifest_from_data(data: dict[str, Any]) -> Manifest:
     """Validate the keys and their types; every problem is named with the fix."""
-    from hazardworld.scoring import checks
-
-    checks.check_manifest_keys(data)
-    checks.check_name(data["name"])
-    checks.check_authors(data["authors"])
-    checks.check_description(data["description"])
-    checks.check_code_url(data["code_url"])
-    checks.check_entry_point_syntax(data["entry_point"])
-    checks.check_suite_patterns(data["suites"])
+    check_manifest_keys(data)
+    check_name(data["name"])
+    check_authors(data["authors"])
+    check_description(data["description"])
+    check_code_url(data["code_url"])
+    check_entry_point_syntax(data["entry_point"])
+    check_suite_patterns(data["suites"])
     return Manifest(
         name=data["name"],
         authors=tuple(data["authors"]),

@@ -1,0 +1,19 @@
+"""What building one corpus produced and ran into: the build fills it, the datasheet and summary read it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from hazardworld.datasets.records import Record
+
+
+@dataclass
+class EnvReport:
+    env: str
+    handwritten_lines: int = 0
+    bad_lines: list[str] = field(default_factory=list)
+    duplicates: int = 0
+    conflicts: list[str] = field(default_factory=list)
+    records: list[Record] = field(default_factory=list)
+    failures: list[str] = field(default_factory=list)
+    dropped_near_blind: int = 0  # hand-written texts left out: too similar to a blind text
