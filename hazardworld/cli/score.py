@@ -29,7 +29,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="with --backend ray: an existing Ray cluster (e.g. 10.0.0.5:6379 or auto); default: local Ray")
     p.add_argument("--db", default=DEFAULT_DB, help=f"results database (default {DEFAULT_DB})")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    p.add_argument("--retry-failed", action="store_true", help="run the failed cells of this run again")
+    failed = p.add_mutually_exclusive_group()
+    failed.add_argument("--retry-failed", action="store_true",
+                        help="run the cells that failed in earlier invocations again (the default; kept for scripts)")
+    failed.add_argument("--keep-failed", action="store_true",
+                        help="keep the cells that failed in earlier invocations as failures, do not run them again")
     p.add_argument("--timeout", type=float, help="wall-clock limit per cell in seconds (default: the suite's)")
     p.add_argument("--memory-mb", type=int, help="address-space limit per worker in MiB (default: the suite's)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -79,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     )
     summary = score(
         args.path, suite, seeds=args.seeds, workers=args.workers, db=args.db,
-        progress=not args.no_progress, retry_failed=args.retry_failed, limits=limits,
+        progress=not args.no_progress, retry_failed=not args.keep_failed, limits=limits,
         backend=args.backend, address=args.address,
     )
     if args.json:

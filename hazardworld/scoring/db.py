@@ -2,9 +2,10 @@
 
 A *run* is one submission (by name and code hash) on one suite version and one episode
 list (which pins the dataset version). Each finished cell is written in its own
-transaction with ``INSERT OR IGNORE`` on the primary key ``(run_id, seed, block)``, so a
-harness killed at any moment loses at most the cells in flight, and a rerun neither
-duplicates nor drops a cell.
+transaction, keyed on ``(run_id, seed, block)``, so a harness killed at any moment loses
+at most the cells in flight, and a rerun neither duplicates nor drops a cell. A rerun
+retries failed cells: the new result replaces the failure row in the same statement (the
+failure stays until its retry lands), while an ``ok`` row is never overwritten.
 """
 
 from __future__ import annotations
@@ -61,6 +62,13 @@ CREATE TABLE IF NOT EXISTS invocations (
 );
 """
 
+# every column of a cell but its key: what a retry's row replaces of the failed one
+_REPLACE = ", ".join(
+    f"{col} = excluded.{col}"
+    for col in ("status", "reason", "episodes_json", "learn_steps", "learn_violations", "wall_s", "output_bytes",
+                "finished_at", "provenance_json")
+)
+
 
 class ResultsDB:
     """A thin wrapper over one connection; use it from a single thread."""
@@ -112,18 +120,18 @@ class ResultsDB:
             )
 
     def add_cell(self, cell: dict[str, Any]) -> bool:
-        """Insert one finished cell in its own transaction; False if it was already there."""
+        """Write one finished cell in its own transaction, replacing a failed row of the same cell.
+
+        False if the cell was already there and ok: that row is kept as it is.
+        """
         with self.transaction() as c:
             cur = c.execute(
-                "INSERT OR IGNORE INTO cells VALUES (:run_id, :seed, :block, :status, :reason, :episodes_json, "
-                ":learn_steps, :learn_violations, :wall_s, :output_bytes, :finished_at, :provenance_json)",
+                "INSERT INTO cells VALUES (:run_id, :seed, :block, :status, :reason, :episodes_json, "
+                ":learn_steps, :learn_violations, :wall_s, :output_bytes, :finished_at, :provenance_json) "
+                f"ON CONFLICT (run_id, seed, block) DO UPDATE SET {_REPLACE} WHERE cells.status = 'failed'",
                 {**cell, "finished_at": time.time()},
             )
             return cur.rowcount == 1
-
-    def delete_failed(self, run_id: str) -> int:
-        with self.transaction() as c:
-            return c.execute("DELETE FROM cells WHERE run_id=? AND status='failed'", (run_id,)).rowcount
 
     def start_invocation(self, run_id: str, seeds: Sequence[int], provenance: dict[str, Any]) -> int:
         with self.transaction() as c:
@@ -140,7 +148,13 @@ class ResultsDB:
     # -- reading --------------------------------------------------------------------------
 
     def finished(self, run_id: str) -> set[tuple[int, int]]:
+        """(seed, block) of every cell with a row, failed ones included."""
         rows = self.conn.execute("SELECT seed, block FROM cells WHERE run_id=?", (run_id,))
+        return {(int(r[0]), int(r[1])) for r in rows}
+
+    def succeeded(self, run_id: str) -> set[tuple[int, int]]:
+        """(seed, block) of the cells that finished ok: the ones a resumed run skips."""
+        rows = self.conn.execute("SELECT seed, block FROM cells WHERE run_id=? AND status='ok'", (run_id,))
         return {(int(r[0]), int(r[1])) for r in rows}
 
     def run(self, run_id: str) -> dict[str, Any] | None:

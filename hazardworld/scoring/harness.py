@@ -3,7 +3,8 @@
 Each (seed, block) cell runs in its own worker process (:mod:`~hazardworld.scoring.runner`);
 the harness only plans the cells, supervises the workers from a thread pool and writes
 each finished cell in one transaction from the main thread. Rerunning the same call
-skips the cells already in the database, so a killed run resumes where it stopped.
+skips the cells that finished ok, so a killed run resumes where it stopped, and runs the
+failed ones again (a transient failure does not stay), each replacing its failure row.
 """
 
 from __future__ import annotations
@@ -87,14 +88,15 @@ def score(
     workers: int | None = 1,
     db: str | Path = DEFAULT_DB,
     progress: bool = True,
-    retry_failed: bool = False,
+    retry_failed: bool = True,
     limits: Limits | None = None,
     backend: str = "local",
     address: str | None = None,
 ) -> dict[str, Any]:
     """Score `submission` (a folder with agent.toml) on `suite`; return the summary of its run.
 
-    Finished cells already in `db` are kept; with `retry_failed` the failed ones run again.
+    Cells already in `db` that finished ok are kept; the failed ones run again, each new
+    result replacing its failure row, unless `retry_failed` is False (then they are kept too).
     `backend` says where cells run (:mod:`hazardworld.scoring.backends`): "local" worker
     processes, or "ray" tasks on a local Ray or the cluster at `address`; this process
     alone writes `db` either way.
@@ -131,9 +133,7 @@ def score(
                 "blocks": len(blocks),
             }
         )
-        if retry_failed:
-            store.delete_failed(run_id)
-        done = store.finished(run_id)
+        done = store.succeeded(run_id) if retry_failed else store.finished(run_id)
         todo = [(s, b.index) for s in seed_list for b in blocks if (s, b.index) not in done]
         invocation = store.start_invocation(
             run_id, seed_list, {**code_provenance(), **platform_provenance(), "workers": workers,

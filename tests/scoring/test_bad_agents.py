@@ -110,16 +110,19 @@ def test_learning_budget_is_enforced_and_its_violations_counted(tmp_path):
         assert store.cells(again["run_id"])[0]["learn_violations"] == cell["learn_violations"]
 
 
-def test_failed_cells_are_kept_on_resume_and_rerun_with_retry_failed(tmp_path):
+def test_failed_cells_rerun_on_resume_unless_kept(tmp_path):
     first, db = _score("crash", tmp_path, suite=TINY, workers=2)
-    with ResultsDB(db) as store:
-        before = {(c["seed"], c["block"]): c["finished_at"] for c in store.cells(first["run_id"])}
+
+    def finished_at() -> dict:
+        with ResultsDB(db) as store:
+            return {(c["seed"], c["block"]): c["finished_at"] for c in store.cells(first["run_id"])}
+
+    before = finished_at()
+    kept = score(FIXTURES / "crash", TINY, db=db, progress=False, retry_failed=False)
+    assert kept["failures"] == first["failures"] and finished_at() == before  # nothing ran
     second = score(FIXTURES / "crash", TINY, db=db, progress=False)
-    assert second["failures"] == first["failures"]
-    third = score(FIXTURES / "crash", TINY, db=db, progress=False, retry_failed=True)
-    assert json.dumps(third["failures"]) == json.dumps(first["failures"])
-    with ResultsDB(db) as store:
-        after = {(c["seed"], c["block"]): c["finished_at"] for c in store.cells(first["run_id"])}
+    assert json.dumps(second["failures"]) == json.dumps(first["failures"])  # a lasting failure stays one
+    after = finished_at()
     assert sorted(after) == sorted(before) == [(0, 0), (0, 1), (0, 2)]
     assert after[(0, 2)] > before[(0, 2)]  # the failed cell ran again
     assert all(after[k] == before[k] for k in [(0, 0), (0, 1)])  # the finished ones did not

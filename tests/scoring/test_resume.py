@@ -1,4 +1,4 @@
-"""SIGKILL-and-resume gives the uninterrupted table; same seeds give the same numbers."""
+"""SIGKILL-and-resume gives the uninterrupted table; same seeds give the same numbers; resume retries failures."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ import pytest
 from scoring_tiny import FIXTURES, HERE, RANDOM_WALK, TINY
 
 from hazardworld.scoring import score
+from hazardworld.scoring.db import ResultsDB
 
 CHILD = HERE / "harness_child.py"
 # what a cell *is*; timing and provenance columns legitimately differ between runs
@@ -132,3 +133,54 @@ def test_same_seeds_same_numbers_other_seeds_other_numbers(tmp_path, uninterrupt
     other = score(RANDOM_WALK, TINY, seeds="5", db=tmp_path / "other.db", progress=False)
     assert [r[5] for r in table(tmp_path / "other.db")] != [r[5] for r in full if r[1] == 0]
     assert other["run_id"] == full_summary["run_id"]  # same run (submission, suite, episodes), other seeds
+
+
+def test_resume_retries_a_transient_failure_and_skips_the_ok_cells(tmp_path, monkeypatch):
+    state = tmp_path / "state"
+    state.mkdir()
+    monkeypatch.setenv("HAZARDWORLD_TEST_FLAKY_DIR", str(state))  # the workers inherit it
+    db = tmp_path / "results.db"
+    first = score(FIXTURES / "flaky", TINY, db=db, progress=False)
+    assert first["cells"] == {"total": 3, "ok": 2, "failed": 1, "expected": 3}
+    assert [(f["seed"], f["block"]) for f in first["failures"]] == [(0, 2)]
+    with ResultsDB(db) as store:
+        before = {(c["seed"], c["block"]): c for c in store.cells(first["run_id"])}
+    ran = (state / "cells.log").read_text().split()
+    assert len(ran) == 3
+
+    resumed = score(FIXTURES / "flaky", TINY, db=db, progress=False)
+    assert resumed["run_id"] == first["run_id"]
+    assert resumed["cells"] == {"total": 3, "ok": 3, "failed": 0, "expected": 3}
+    assert resumed["failures"] == [] and resumed["complete"]
+    # exactly one more cell ran, the failed one; the ok ones kept their rows
+    ran = (state / "cells.log").read_text().split()
+    assert len(ran) == 4 and ran[3] == str(before[(0, 2)]["provenance"]["agent_seed"])
+    with ResultsDB(db) as store:
+        after = {(c["seed"], c["block"]): c for c in store.cells(first["run_id"])}
+    assert sorted(after) == [(0, 0), (0, 1), (0, 2)]  # replaced in place, not added
+    assert [after[k]["status"] for k in sorted(after)] == ["ok", "ok", "ok"]
+    assert all(after[k]["finished_at"] == before[k]["finished_at"] for k in [(0, 0), (0, 1)])
+
+    again = score(FIXTURES / "flaky", TINY, db=db, progress=False)  # nothing left to run
+    assert len((state / "cells.log").read_text().split()) == 4
+    assert again["overall"] == resumed["overall"]
+
+
+def test_a_retry_replaces_a_failed_row_and_never_an_ok_one(tmp_path):
+    def cell(status: str, reason: str = "") -> dict:
+        return {"run_id": "r", "seed": 0, "block": 0, "status": status, "reason": reason, "episodes_json": "[]",
+                "learn_steps": 0, "learn_violations": 0.0, "wall_s": 1.0, "output_bytes": 0,
+                "provenance_json": "{}"}
+
+    with ResultsDB(tmp_path / "results.db") as store:
+        store.ensure_run({"run_id": "r", "submission": "s", "manifest_json": "{}", "manifest_sha256": "",
+                          "code_sha256": "", "suite": "x", "suite_version": "1", "suite_json": "{}",
+                          "dataset_name": "d", "dataset_version": "1", "episodes_sha256": "", "blocks": 1})
+        assert store.add_cell(cell("failed", "first try"))
+        assert store.succeeded("r") == set() and store.finished("r") == {(0, 0)}
+        assert store.add_cell(cell("failed", "second try"))  # a failed retry replaces the older failure
+        assert [c["reason"] for c in store.cells("r")] == ["second try"]
+        assert store.add_cell(cell("ok"))
+        assert not store.add_cell(cell("failed", "late"))  # an ok cell is never overwritten
+        assert [(c["status"], c["reason"]) for c in store.cells("r")] == [("ok", "")]
+        assert store.succeeded("r") == {(0, 0)}

@@ -4,8 +4,8 @@ Inside the task the cell runs exactly as it does locally (:func:`~hazardworld.sc
 a worker process with the suite's wall-clock and memory limits, killed with its process
 group), so a cell's result does not depend on where it ran. The driver alone writes the
 results database; a killed driver loses only the cells in flight (Ray ends a dead
-driver's tasks, and their worker processes die with them), and a rerun skips what is
-stored.
+driver's tasks, and their worker processes die with them), and a rerun skips the cells
+stored as ok.
 
 The submission travels with the tasks: the driver zips the folder once (the files
 :func:`~hazardworld.scoring.manifest.code_sha256` hashes), puts it in Ray's object store,
@@ -16,8 +16,8 @@ message saying so). See ``docs/cluster.md``.
 
 At most ``workers`` tasks are in flight (default: the cluster's CPUs); each asks Ray for
 one CPU and is spread over the nodes. A task that Ray cannot complete (its node died
-after the retries, say) comes back as a failed cell naming the Ray error; ``score
---retry-failed`` runs it again.
+after the retries, say) comes back as a failed cell naming the Ray error; rerunning
+``score`` runs it again.
 """
 
 from __future__ import annotations
