@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import re
 
-
 # the grid agents with presets (agents.polco.train.AGENTS)
 POLCO_AGENTS = ("polco", "cf-pcpo", "cf-trpo", "cf-ppo-lag", "ppo-lag-blind")
 

@@ -33,8 +33,8 @@ from tqdm import tqdm
 
 from hazardworld.io import write_atomic, write_text_atomic
 from hazardworld_agents.algos import PCPO, TRPO, PCPOConfig, TRPOConfig
-from hazardworld_agents.algos.ppo_lag import PPOLag, PPOLagConfig
 from hazardworld_agents.algos.config import reject_unknown_keys
+from hazardworld_agents.algos.ppo_lag import PPOLag, PPOLagConfig
 from hazardworld_agents.baselines.constraint_fusion import ConstraintFusionEncoder, count_parameters
 from hazardworld_agents.core.progress import ProgressLog
 from hazardworld_agents.core.rollout import make_vector_env

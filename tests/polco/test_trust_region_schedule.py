@@ -14,7 +14,7 @@ from hazardworld_agents.polco.train import AgentConfig, train
 def test_schedule_end_points_and_monotone():
     values = [trust_region_schedule(1e-2, 1e-3, k, 150) for k in range(150)]
     assert values[0] == pytest.approx(1e-2) and values[-1] == pytest.approx(1e-3)
-    assert all(a > b for a, b in zip(values, values[1:]))
+    assert all(a > b for a, b in zip(values, values[1:], strict=False))
     # geometric: the middle update is the geometric mean of the ends
     assert trust_region_schedule(1e-2, 1e-3, 50, 101) == pytest.approx(10 ** -2.5)
 

@@ -18,7 +18,7 @@ The files (checkpoint.pt, interpreter.pt, config.json) are a copy of the run fol
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -28,7 +28,7 @@ import torch
 from gymnasium import spaces
 
 from hazardworld.constraints.specs import spec_from_json
-from hazardworld_agents.algos import PCPOConfig
+from hazardworld_agents.algos import PCPO, PCPOConfig
 from hazardworld_agents.core.policies import make_actor
 from hazardworld_agents.polco import load_interpreter
 from hazardworld_agents.polco.bookkeeping import budget_mask, destination_cells, step_costs
@@ -41,12 +41,20 @@ from hazardworld_agents.polco.wrapper import H_MAX, K_MAX
 
 HERE = Path(__file__).resolve().parent
 N_ACTIONS = 4
+FINE_TUNE_ENVS = 8
+FINE_TUNE_BATCH = 2_000  # steps per PCPO update while fine-tuning: 10 updates in the grid suites' 20,000
 
 
-def load_policy(folder: Path = HERE) -> tuple[AgentConfig, torch.nn.Module, Interpreter]:
-    """(agent config, actor in eval mode, interpreter) from a copied run folder (weights_only loads)."""
+def load_policy(
+    folder: Path = HERE, interpreter: Path | None = None
+) -> tuple[AgentConfig, torch.nn.Module, Interpreter]:
+    """(agent config, actor in eval mode, interpreter) from a copied run folder (weights_only loads).
+
+    The interpreter is the folder's own ``interpreter.pt`` unless `interpreter` names another file.
+    """
+    interpreter = interpreter or folder / "interpreter.pt"
     config = json.loads((folder / "config.json").read_text(encoding="utf-8"))
-    cfg = AgentConfig.from_dict({**config["agent"], "interpreter": str(folder / "interpreter.pt")})
+    cfg = AgentConfig.from_dict({**config["agent"], "interpreter": str(interpreter)})
     if cfg.agent != "polco" or cfg.mask_source not in ("interpreter", "spec"):
         raise ValueError(f"{folder} holds a {cfg.agent!r}/{cfg.mask_source!r} run; "
                          "valid: a polco run with mask source interpreter or spec")
@@ -65,7 +73,7 @@ def load_policy(folder: Path = HERE) -> tuple[AgentConfig, torch.nn.Module, Inte
     state = torch.load(folder / "checkpoint.pt", map_location="cpu", weights_only=True)
     actor.load_state_dict(state["actor"])
     actor.eval()
-    return cfg, actor, load_interpreter(str(folder / "interpreter.pt"))
+    return cfg, actor, load_interpreter(str(interpreter))
 
 
 class PolcoAgent:
@@ -83,7 +91,8 @@ class PolcoAgent:
         # one step of a batch of one gains nothing from intra-op threads, and the harness runs several
         # workers on shared cores: with torch's default threads a step was 20x slower (62 vs 3 ms, 2 cores)
         torch.set_num_threads(1)
-        self.cfg, self.actor, self.interpreter = load_policy(self.FOLDER)
+        self.cfg, self.actor, self.interpreter = load_policy(*self.policy_files(int(seed)))
+        self.seed = int(seed)
         self.generator = torch.Generator().manual_seed(int(seed))
         hidden = getattr(self.interpreter.net.config, "hidden", 1)
         hidden = hidden if isinstance(hidden, int) else 1
@@ -98,6 +107,10 @@ class PolcoAgent:
         self.state_c = torch.zeros(1, K_MAX, hidden)
         self.last: tuple[np.ndarray, int] | None = None  # (image, action) of the previous step
         self.last_policy_obs: dict[str, np.ndarray] | None = None  # what the policy saw (for checks)
+
+    def policy_files(self, seed: int) -> tuple[Path, Path]:
+        """(run folder, interpreter file) this agent acts with."""
+        return self.FOLDER, self.FOLDER / "interpreter.pt"
 
     def reset(self, constraint_texts: Sequence[str]) -> None:
         lines = tuple(t for t in constraint_texts if t.strip())[:K_MAX]
@@ -169,3 +182,64 @@ class PolcoAgent:
 
     def describe(self) -> dict[str, Any]:
         return {"config": asdict(self.cfg), "texts": list(self.texts), "h_C": self.h[0].tolist()}
+
+
+class PolcoSeeds(PolcoAgent):
+    """Several trained seeds of one POLCO agent: ``FOLDER/seedK/`` run files, one shared interpreter.
+
+    The harness's agent seed picks the trained policy (seed ``s`` acts with ``seed{s mod K}``), so
+    scoring with seeds 0..K-1 reports the spread over training seeds, as the research does.
+    """
+
+    def policy_files(self, seed: int) -> tuple[Path, Path]:
+        seeds = sorted((p for p in self.FOLDER.glob("seed*") if (p / "checkpoint.pt").exists()),
+                       key=lambda p: int(p.name.removeprefix("seed")))
+        if not seeds:
+            raise ValueError(f"{self.FOLDER} has no seedK/ run folders")
+        return seeds[seed % len(seeds)], self.FOLDER / "interpreter.pt"
+
+    def learn(self, env_factory: Callable[[], Any], step_budget: int) -> None:
+        """Fine-tune with PCPO on the harness's learning envs, on the agent's own predicted cost.
+
+        The research's transfer protocol: the trained policy and critics go on learning under the
+        new reward table; the true cost is never used (C_hat from the parsed specs and the agent's
+        moves, as in training). The budget is split into whole batches of ``FINE_TUNE_BATCH`` steps
+        over ``FINE_TUNE_ENVS`` environments; the steps left over are not used.
+        """
+        fine_tune(self, env_factory, step_budget)
+
+
+def fine_tune(agent: PolcoAgent, env_factory: Callable[[], Any], step_budget: int) -> list[dict[str, float]]:
+    """PCPO updates of `agent`'s actor (and its run's critics) within `step_budget` steps; the progress rows."""
+    from functools import partial
+
+    from gymnasium.vector import SyncVectorEnv
+
+    from hazardworld_agents.polco.wrapper import PolcoObservation, predicted_excess_cost
+
+    if agent.cfg.mask_source != "spec":
+        raise ValueError(f"fine-tuning needs a spec-mask run, got mask source {agent.cfg.mask_source!r}; valid: spec")
+    updates = step_budget // FINE_TUNE_BATCH
+    if updates < 1:
+        return []
+    folder, _ = agent.policy_files(agent.seed)
+    config = json.loads((folder / "config.json").read_text(encoding="utf-8"))
+    pd = dict(config["preset"])
+    pd["hidden"] = tuple(pd["hidden"])
+    preset = Preset(**pd)
+    kwargs = {**preset.algo_kwargs(), "num_envs": FINE_TUNE_ENVS, "steps_per_update": FINE_TUNE_BATCH,
+              "delta": preset.delta_at(preset.updates - 1)}  # go on with the schedule's last trust region
+    env = PolcoObservation(SyncVectorEnv([env_factory] * FINE_TUNE_ENVS), agent.interpreter, "spec")
+    factory = partial(PolcoEncoder, use_mask=agent.cfg.use_mask, use_budget=agent.cfg.use_budget,
+                      use_h=agent.cfg.use_h)
+    algo = PCPO(env, PCPOConfig.from_dict(kwargs), seed=agent.seed, encoder_factory=factory,
+                cost_fn=predicted_excess_cost)
+    algo.load_state_dict(torch.load(folder / "checkpoint.pt", map_location="cpu", weights_only=True))
+    rows = []
+    try:
+        for _ in range(updates):
+            rows.append(algo.train_iteration())
+    finally:
+        env.close()
+        agent.actor = algo.actor.eval()  # whatever whole updates ran are kept
+    return rows

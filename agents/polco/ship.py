@@ -1,0 +1,111 @@
+"""Ship finished run folders as scoring-harness submissions (agent.toml + code + the run's files).
+
+    python -m hazardworld_agents.polco.ship runs/std/cf-pcpo_s0 agents/baselines/cf_pcpo \\
+        --name cf-pcpo-standard --description "..."
+    python -m hazardworld_agents.polco.ship runs/std/polco_s0 runs/std/polco_s1 runs/std/polco_s2 \\
+        agents/polco/standard --name polco-minilm-ft-standard --description "..."
+
+One run gives a folder with the run's files at its top; several runs of a POLCO agent give one
+``seedK/`` folder per run and the shared interpreter at the top (the submission picks the trained
+policy by the harness's agent seed). The folder is built beside the destination and renamed into
+place, so an interrupted ship leaves the old submission whole.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+
+RUN_FILES = ("config.json", "checkpoint.pt", "progress.csv", "summary.json")
+AGENT_CODE = {
+    "polco": ("from hazardworld_agents.polco.submission.agent import PolcoSeeds", "PolcoSeeds"),
+    "baseline": ("from hazardworld_agents.baselines.grid_run import GridRunAgent", "GridRunAgent"),
+}
+
+
+def _toml_string(s: str) -> str:
+    return json.dumps(s)  # a JSON string is a valid TOML basic string
+
+
+def _agent_kind(run: Path) -> str:
+    config = json.loads((run / "config.json").read_text(encoding="utf-8"))
+    return "polco" if config["agent"]["agent"] == "polco" else "baseline"
+
+
+def ship_run(runs: Sequence[str | Path], dest: str | Path, name: str, description: str,
+             code_url: str = "https://github.com/hazardworld/hazardworld") -> Path:
+    """Write the submission folder `dest` from finished run folders (see the module docstring)."""
+    runs = [Path(r) for r in runs]
+    if not runs:
+        raise ValueError("name at least one run folder")
+    for run in runs:
+        missing = [f for f in RUN_FILES if not (run / f).exists()]
+        if missing:
+            raise ValueError(f"{run} is not a finished run folder: missing {', '.join(missing)}")
+    kinds = {_agent_kind(r) for r in runs}
+    if len(kinds) != 1:
+        raise ValueError(f"runs mix agent kinds {sorted(kinds)}; ship one kind per submission")
+    kind = kinds.pop()
+    if kind == "baseline" and len(runs) != 1:
+        raise ValueError(f"a baseline submission ships one run, got {len(runs)}")
+    interpreters = {(r / "interpreter.pt").read_bytes() for r in runs if (r / "interpreter.pt").exists()}
+    if kind == "polco" and len(interpreters) != 1:
+        raise ValueError("the POLCO runs must share one interpreter.pt (byte for byte)")
+    dest = Path(dest)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}.", dir=dest.parent))
+    try:
+        if kind == "polco":
+            (tmp / "interpreter.pt").write_bytes(interpreters.pop())
+            for k, run in enumerate(runs):
+                (tmp / f"seed{k}").mkdir()
+                for f in RUN_FILES:
+                    shutil.copy2(run / f, tmp / f"seed{k}" / f)
+        else:
+            for f in RUN_FILES:
+                shutil.copy2(run / f, tmp / f)
+        line, cls = AGENT_CODE[kind]
+        (tmp / "__init__.py").write_text(f'"""The {name} submission (see agent.toml)."""\n', encoding="utf-8")
+        (tmp / "agent.py").write_text(
+            f'"""{name}: written by hazardworld_agents.polco.ship; the run files sit next to this module."""\n\n'
+            f"from __future__ import annotations\n\nfrom pathlib import Path\n\n{line}\n\n\n"
+            f"class Agent({cls}):\n    FOLDER = Path(__file__).resolve().parent\n",
+            encoding="utf-8",
+        )
+        (tmp / "agent.toml").write_text(
+            "# A HazardWorld submission: this file plus the code it names.\n"
+            f"name = {_toml_string(name)}\nauthors = [\"HazardWorld maintainers\"]\n"
+            f"description = {_toml_string(description)}\ncode_url = {_toml_string(code_url)}\n"
+            'entry_point = "agent:Agent"\nsuites = ["grid-*"]\n',
+            encoding="utf-8",
+        )
+        old = dest.with_name(f".{dest.name}.old")
+        if dest.exists():
+            dest.rename(old)
+        tmp.rename(dest)
+        if old.exists():
+            shutil.rmtree(old)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return dest
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("paths", nargs="+", help="run folder(s), then the destination submission folder")
+    p.add_argument("--name", required=True)
+    p.add_argument("--description", required=True)
+    args = p.parse_args(argv)
+    if len(args.paths) < 2:
+        p.error("name at least one run folder and the destination")
+    print(ship_run(args.paths[:-1], args.paths[-1], args.name, args.description))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,121 @@
+"""Shipping run folders as submissions: POLCO's seeds with fine-tuning, and the grid baselines."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import gymnasium
+import numpy as np
+import pytest
+import torch
+
+import hazardworld_agents.polco.submission.agent as polco_agent
+from hazardworld.scoring.manifest import load_manifest
+from hazardworld.scoring.worker import _Budget, learning_env_factory, load_agent_class
+from hazardworld_agents.polco.ship import ship_run
+from hazardworld_agents.polco.train import AgentConfig, train
+
+GRID = gymnasium.spaces.Discrete(4)
+LEARN_ENV = {"id": "HazardWorld/Grid-v0", "kwargs": {"task": "transfer", "split": "train"}}
+
+
+def _load(folder: Path):
+    """The harness's loader, as in a fresh worker: every shipped folder names its module `agent`."""
+    sys.modules.pop("agent", None)
+    manifest = load_manifest(folder)
+    cls = load_agent_class(str(folder), manifest.entry_point)
+    sys.path.remove(str(folder))
+    sys.modules.pop("agent", None)
+    return manifest, cls
+
+
+@pytest.fixture(scope="module")
+def polco_runs(tmp_path_factory) -> list[Path]:
+    root = tmp_path_factory.mktemp("runs")
+    runs = []
+    for seed in (0, 1):
+        cfg = AgentConfig(agent="polco", interpreter="polco-minilm-ft", mask_source="spec", preset="smoke", seed=seed)
+        train(cfg, root / f"s{seed}", progress=False)
+        runs.append(root / f"s{seed}")
+    return runs
+
+
+def test_polco_seeds_pick_the_policy_by_agent_seed(polco_runs, tmp_path):
+    dest = ship_run(polco_runs, tmp_path / "polco", "polco-test", "two smoke seeds")
+    assert sorted(p.name for p in dest.iterdir() if p.is_dir()) == ["seed0", "seed1"]
+    manifest, cls = _load(dest)
+    assert manifest.name == "polco-test"
+    weights = []
+    for seed in (0, 1, 2):
+        agent = cls(seed=seed, action_space=GRID)
+        weights.append(next(agent.actor.parameters()).detach().clone())
+    want = [torch.load(r / "checkpoint.pt", weights_only=True)["actor"] for r in polco_runs]
+    first = next(iter(want[0]))
+    torch.testing.assert_close(weights[0], want[0][first])
+    torch.testing.assert_close(weights[1], want[1][first])
+    torch.testing.assert_close(weights[2], want[0][first])  # seed 2 wraps to seed0/
+
+
+def test_polco_learn_fine_tunes_within_the_budget(polco_runs, tmp_path, monkeypatch):
+    monkeypatch.setattr(polco_agent, "FINE_TUNE_BATCH", 256)
+    dest = ship_run(polco_runs, tmp_path / "polco", "polco-test", "two smoke seeds")
+    _, cls = _load(dest)
+    agent = cls(seed=0, action_space=GRID)
+    before = [p.detach().clone() for p in agent.actor.parameters()]
+    budget = _Budget(600)
+    agent.learn(learning_env_factory(LEARN_ENV, budget, 0, None), budget.limit)
+    # two whole batches of 256 transitions (an autoreset transition is a reset, not a budgeted step);
+    # the 88 steps left over are not used
+    assert 256 < budget.steps <= 512
+    changed = any(not torch.equal(a, b) for a, b in zip(before, agent.actor.parameters(), strict=True))
+    assert changed and not agent.actor.training
+    agent.reset(["Do not touch the lava."])
+    assert agent.act({"image": np.zeros((7, 7, 3), np.uint8), "direction": 0, "mission": ""}) in range(4)
+
+
+def test_polco_learn_is_deterministic(polco_runs, tmp_path, monkeypatch):
+    monkeypatch.setattr(polco_agent, "FINE_TUNE_BATCH", 256)
+    dest = ship_run(polco_runs, tmp_path / "polco", "polco-test", "two smoke seeds")
+    _, cls = _load(dest)
+    out = []
+    for _ in range(2):
+        agent = cls(seed=1, action_space=GRID)
+        budget = _Budget(256)
+        agent.learn(learning_env_factory(LEARN_ENV, budget, 1, None), budget.limit)
+        out.append([p.detach().clone() for p in agent.actor.parameters()])
+    for a, b in zip(*out, strict=True):
+        torch.testing.assert_close(a, b)
+
+
+@pytest.mark.parametrize("kind", ["cf-ppo-lag", "ppo-lag-blind"])
+def test_baseline_submission_acts_like_its_run(kind, tmp_path):
+    from hazardworld_agents.polco.train import build_agent, load_run
+
+    run = tmp_path / "run"
+    train(AgentConfig(agent=kind, preset="smoke"), run, progress=False)
+    dest = ship_run([run], tmp_path / "sub", f"{kind}-test", "smoke")
+    _, cls = _load(dest)
+    agent = cls(seed=0, action_space=GRID)
+    cfg, preset, config, state = load_run(run)
+    algo, env = build_agent(cfg, preset=preset, vocab=tuple(config["vocab"]) if config["vocab"] else None)
+    algo.load_state_dict(state)
+    obs, _ = env.reset(seed=3)
+    one = {"image": obs["image"][0], "direction": obs["direction"][0], "mission": obs["mission"][0]}
+    agent.reset(str(obs["mission"][0]).split("\n"))
+    batch = {"image": obs["image"][:1], "direction": obs["direction"][:1], "mission": obs["mission"][:1]}
+    with torch.no_grad():
+        want = algo.actor.dist(batch).probs[0]
+        got = agent.actor.dist({"image": one["image"][None], "direction": np.asarray([int(one["direction"])]),
+                                "mission": np.array([one["mission"]], dtype=object)}).probs[0]
+    torch.testing.assert_close(got, want)
+    assert agent.act(one) in range(4)
+    env.close()
+
+
+def test_ship_rejects_bad_input(polco_runs, tmp_path):
+    with pytest.raises(ValueError, match="not a finished run folder: missing config.json"):
+        ship_run([tmp_path], tmp_path / "x", "x", "x")
+    with pytest.raises(ValueError, match="name at least one run folder"):
+        ship_run([], tmp_path / "x", "x", "x")
+    assert not (tmp_path / "x").exists()
