@@ -6,7 +6,9 @@ the text; LoRA adapters (the ``peft`` package) on its attention projections and,
 entity, trigger, order, budget and distance (:mod:`hazardworld_agents.polco.slots`). The
 checkpoint holds only the adapters, the heads and a calibration temperature (a few MB);
 the frozen base model comes from the package. Confidence is the calibrated product of the
-used slots' probabilities; below ``unsure_below`` a parse is flagged unsure.
+used slots' probabilities; below ``unsure_below`` a parse is flagged unsure. A loaded parser
+reads through :class:`~hazardworld_agents.polco.parser_engine.ParserEngine` (adapters merged,
+fp32 unless asked otherwise); one built around a net in training reads through the net itself.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from torch import nn
 from hazardworld import io as hw_io
 from hazardworld.constraints.specs import DOMAINS, spec_from_json
 from hazardworld_agents.algos.config import reject_unknown_keys
+from hazardworld_agents.polco.parser_engine import EngineConfig, ParserEngine
 from hazardworld_agents.polco.slots import SLOTS, SlotCodec
 from hazardworld_agents.polco.text import MINILM_DIM, minilm_path
 
@@ -151,6 +154,7 @@ class SlotParser:
     temperature: float = 1.0
     metadata: dict[str, Any] = field(default_factory=dict)
     env: str = "grid"
+    engine: ParserEngine | None = None  # None: read through `net` (peft adapters unmerged, as in training)
 
     def __post_init__(self) -> None:
         if self.env not in ENVS:
@@ -168,13 +172,15 @@ class SlotParser:
 
     def for_env(self, env: str) -> SlotParser:
         """The same parser reading texts of another domain (shares the network)."""
-        other = SlotParser(self.net, self.temperature, self.metadata, env)
+        other = SlotParser(self.net, self.temperature, self.metadata, env, self.engine)
         other._cache = self._cache
         return other
 
     @torch.no_grad()
     def slot_probs(self, texts: Sequence[str], env: str | None = None, batch: int = 256) -> dict[str, np.ndarray]:
         env = env or self.env
+        if self.engine is not None:
+            return self.engine.slot_probs(texts, env, self.temperature)
         out: dict[str, list[np.ndarray]] = {s: [] for s in SLOTS}
         order = np.argsort([len(t) for t in texts], kind="stable")  # similar lengths share padding
         for start in range(0, len(texts), batch):
@@ -227,7 +233,8 @@ def is_parser_checkpoint(path: str | Path) -> bool:
     return isinstance(payload, dict) and payload.get("format") == FORMAT
 
 
-def load_parser(path: str | Path, env: str = "grid") -> SlotParser:
+def load_parser(path: str | Path, env: str = "grid", precision: str | None = "fp32") -> SlotParser:
+    """A saved parser reading through a :class:`ParserEngine` of `precision` ("fp32", "bf16"; None: no engine)."""
     payload = torch.load(Path(path), map_location="cpu", weights_only=True)
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise ValueError(f"{path} is not a slot-parser checkpoint (format {FORMAT!r})")
@@ -237,4 +244,5 @@ def load_parser(path: str | Path, env: str = "grid") -> SlotParser:
     if unexpected or trained - set(payload["state_dict"]):
         raise ValueError(f"{path}: checkpoint does not fit the parser (unexpected {unexpected[:3]}, "
                          f"missing {sorted(trained - set(payload['state_dict']))[:3]})")
-    return SlotParser(net, float(payload["temperature"]), json.loads(payload["metadata"]), env)
+    engine = None if precision is None else ParserEngine(net, EngineConfig(precision, max_tokens=net.config.max_tokens))
+    return SlotParser(net, float(payload["temperature"]), json.loads(payload["metadata"]), env, engine)

@@ -1,0 +1,180 @@
+"""Batched inference of a trained slot parser: LoRA merged, Q/K/V fused, length-sorted dynamic padding.
+
+Training needs the adapters as separate modules; inference does not, so :class:`ParserEngine`
+adds them into the base Linear weights once, at load time (``W + s * B @ A``, as peft's
+``merge_and_unload`` does, but into new tensors: the net keeps its adapters), and runs a plain
+BERT forward with one Q/K/V product per layer.
+Texts (5-47 tokens) are sorted by token count and cut into batches of about
+``EngineConfig.tokens`` tokens, so a batch pads to its own longest text only and its activations
+stay in the core's L2 cache.
+
+``precision="fp32"`` (the default) is the training model's arithmetic, up to float rounding: it
+parses every grid and robot test text as the peft model does. ``precision="bf16"`` runs the
+matrix products and attention in bfloat16 (AMX / AVX-512-BF16 on recent x86 CPUs; slow where
+neither exists) with LayerNorm, the residual stream and the slot heads in fp32, about 3x faster
+again, at a small, measured change of the parses (``benchmarks/parser_throughput.py``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+from hazardworld_agents.polco.slots import SLOTS
+
+PRECISIONS: dict[str, torch.dtype] = {"fp32": torch.float32, "bf16": torch.bfloat16}
+
+
+@dataclass(frozen=True)
+class EngineConfig:
+    precision: str = "fp32"
+    # tokens (texts x longest text) per forward pass: 512 x 1536 FFN activations fit a 2 MB L2
+    tokens: int = 512
+    max_tokens: int = 64  # truncation, as ParserConfig.max_tokens
+
+    def __post_init__(self) -> None:
+        if self.precision not in PRECISIONS:
+            raise ValueError(f"unknown precision {self.precision!r}; valid: {', '.join(PRECISIONS)}")
+        if self.tokens < 1 or self.max_tokens < 2:
+            raise ValueError(f"tokens must be >= 1 and max_tokens >= 2, got {self.tokens}, {self.max_tokens}")
+
+
+@dataclass(frozen=True)
+class _Layer:
+    """One BERT layer's weights: (W.T, b) per product, (gamma, beta) per LayerNorm."""
+
+    qkv: tuple[torch.Tensor, torch.Tensor]
+    out: tuple[torch.Tensor, torch.Tensor]
+    norm1: tuple[torch.Tensor, torch.Tensor]
+    up: tuple[torch.Tensor, torch.Tensor]
+    down: tuple[torch.Tensor, torch.Tensor]
+    norm2: tuple[torch.Tensor, torch.Tensor]
+
+
+def merged(linear: nn.Module) -> tuple[torch.Tensor, torch.Tensor]:
+    """(W, b) of a Linear; for a peft LoRA wrapper, W + s * B @ A of its active adapters (the module is untouched)."""
+    base = getattr(linear, "base_layer", linear)
+    weight = base.weight.detach()
+    if base is not linear and not linear.disable_adapters and not linear.merged:
+        for name in linear.active_adapters:
+            if name not in linear.lora_A:
+                continue
+            if linear.use_dora.get(name) or getattr(linear, "lora_bias", {}).get(name):
+                raise ValueError(f"adapter {name!r}: the engine merges plain LoRA only (no DoRA, no LoRA bias)")
+            with torch.no_grad():
+                weight = weight + linear.get_delta_weight(name)
+    return weight, base.bias.detach()
+
+
+def _dense(x: torch.Tensor, weight_bias: tuple[torch.Tensor, torch.Tensor]) -> torch.Tensor:
+    # W stored transposed (in, out): measured 5-10% faster than F.linear's (out, in) on these shapes
+    return torch.addmm(weight_bias[1], x, weight_bias[0])
+
+
+def _layer(block: nn.Module, dtype: torch.dtype) -> _Layer:
+    def dense(*linears: nn.Module) -> tuple[torch.Tensor, torch.Tensor]:
+        pairs = [merged(m) for m in linears]
+        weight = torch.cat([w for w, _ in pairs]).t().contiguous()
+        return weight.to(dtype), torch.cat([b for _, b in pairs]).to(dtype)
+
+    def norm(m: nn.LayerNorm) -> tuple[torch.Tensor, torch.Tensor]:
+        return m.weight.detach(), m.bias.detach()  # fp32 in both precisions
+
+    s, out = block.attention.self, block.attention.output
+    return _Layer(dense(s.query, s.key, s.value), dense(out.dense), norm(out.LayerNorm),
+                  dense(block.intermediate.dense), dense(block.output.dense), norm(block.output.LayerNorm))
+
+
+def _softmax(score: torch.Tensor) -> torch.Tensor:
+    # by hand: torch.softmax over a last dim that is not a multiple of 16 is 4-6x slower on CPU
+    e = torch.exp(score - score.amax(-1, keepdim=True))
+    return e / e.sum(-1, keepdim=True)
+
+
+class ParserEngine:
+    """Slot probabilities of a :class:`~hazardworld_agents.polco.parser.SlotParserNet`, for inference only.
+
+    A snapshot of the net's weights when built: a net that trains on afterwards needs a new engine.
+    """
+
+    def __init__(self, net: nn.Module, config: EngineConfig | None = None) -> None:
+        self.config = config or EngineConfig(max_tokens=net.config.max_tokens)
+        self.dtype = PRECISIONS[self.config.precision]
+        self.tokenizer = net.tokenizer
+        bert = net._bert()  # the BertModel inside the peft wrapper: its embeddings are shared, not copied
+        cfg = bert.config
+        if cfg.hidden_act != "gelu" or getattr(cfg, "position_embedding_type", "absolute") != "absolute":
+            raise ValueError(f"the engine runs BERT with exact gelu and absolute positions, got {cfg.hidden_act!r}")
+        self.heads_n, self.eps = cfg.num_attention_heads, cfg.layer_norm_eps
+        self.embeddings = bert.embeddings.eval()
+        self.layers = [_layer(b, self.dtype) for b in bert.encoder.layer]
+        # a domain's six slot heads as one product per batch
+        self.heads = {env: (torch.cat([h[f"{s}_head"].weight.detach() for s in SLOTS]).t().contiguous(),
+                            torch.cat([h[f"{s}_head"].bias.detach() for s in SLOTS]),
+                            [h[f"{s}_head"].out_features for s in SLOTS])
+                      for env, h in net.heads.items()}
+
+    def token_ids(self, texts: Sequence[str]) -> list[list[int]]:
+        if not texts:
+            return []  # the tokenizer refuses an empty batch
+        return self.tokenizer(list(texts), truncation=True, max_length=self.config.max_tokens)["input_ids"]
+
+    def batches(self, ids: Sequence[Sequence[int]]) -> list[tuple[np.ndarray, torch.Tensor, torch.Tensor]]:
+        """(text indices, padded ids, mask) per batch: texts by token count, about `tokens` tokens a batch."""
+        lengths = np.array([len(i) for i in ids], dtype=np.int64)
+        order = np.argsort(lengths, kind="stable")
+        out, start = [], 0
+        while start < len(order):
+            # sorted, so the last text is the longest: the batch grows while count x it fits the budget
+            stop = start + 1
+            while stop < len(order) and (stop + 1 - start) * lengths[order[stop]] <= self.config.tokens:
+                stop += 1
+            idx, start = order[start:stop], stop
+            width = int(lengths[idx[-1]])
+            tok = np.zeros((len(idx), width), dtype=np.int64)  # 0 = [PAD]
+            for row, i in enumerate(idx):
+                tok[row, : lengths[i]] = ids[i]
+            mask = torch.from_numpy(np.arange(width)[None, :] < lengths[idx][:, None])
+            out.append((idx, torch.from_numpy(tok), mask))
+        return out
+
+    def pooled(self, input_ids: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """Mean over each text's tokens of the last layer's output (fp32), as ``SlotParserNet.pooled``."""
+        x = self.embeddings(input_ids=input_ids)
+        b, n = mask.shape
+        # additive key mask, one (n, n) block per (text, head): padding gets no attention
+        bias = torch.zeros(b, n, dtype=self.dtype).masked_fill_(~mask, float("-inf"))
+        bias = bias[:, None, None, :].expand(b, self.heads_n, n, n).reshape(b * self.heads_n, n, n)
+        for w in self.layers:
+            x = self._block(x, bias, w)
+        m = mask.unsqueeze(-1).to(x.dtype)
+        return (x * m).sum(1) / m.sum(1).clamp(min=1.0)
+
+    def _block(self, x: torch.Tensor, bias: torch.Tensor, w: _Layer) -> torch.Tensor:
+        b, n, d = x.shape
+        h, dh = self.heads_n, d // self.heads_n
+        x = x.view(b * n, d)
+        qkv = _dense(x.to(self.dtype), w.qkv).view(b, n, 3, h, dh).permute(2, 0, 3, 1, 4).reshape(3, b * h, n, dh)
+        # plain batched products: on 5-47 tokens they beat the flash-attention kernel 1.2-2x
+        score = torch.baddbmm(bias, qkv[0], qkv[1].transpose(1, 2), alpha=dh**-0.5)
+        att = _softmax(score.float()).to(self.dtype)
+        ctx = torch.bmm(att, qkv[2]).view(b, h, n, dh).transpose(1, 2).reshape(b * n, d)
+        x = F.layer_norm(torch.add(x, _dense(ctx, w.out)), (d,), *w.norm1, self.eps)  # fp32 residual
+        up = F.gelu(_dense(x.to(self.dtype), w.up))
+        return F.layer_norm(torch.add(x, _dense(up, w.down)), (d,), *w.norm2, self.eps).view(b, n, d)
+
+    @torch.inference_mode()
+    def slot_probs(self, texts: Sequence[str], env: str, temperature: float = 1.0) -> dict[str, np.ndarray]:
+        """Per slot, (len(texts), classes) calibrated probabilities, as ``SlotParser.slot_probs``."""
+        weight, bias, sizes = self.heads[env]
+        probs = np.zeros((len(texts), sum(sizes)), dtype=np.float32)
+        for idx, tok, mask in self.batches(self.token_ids(texts)):
+            logits = torch.addmm(bias, self.pooled(tok, mask), weight) / temperature
+            probs[idx] = torch.cat([torch.softmax(z, dim=-1) for z in logits.split(sizes, dim=-1)], -1).numpy()
+        edges = np.cumsum([0, *sizes])
+        return {s: probs[:, edges[i] : edges[i + 1]] for i, s in enumerate(SLOTS)}

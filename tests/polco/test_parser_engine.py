@@ -1,0 +1,92 @@
+"""The slot parser's inference engine parses as the trained (peft) model does, on a fixed test sample."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+import hazardworld.datasets as hd
+from hazardworld_agents.polco import load_interpreter
+from hazardworld_agents.polco.parser import SlotParser
+from hazardworld_agents.polco.parser_engine import EngineConfig, ParserEngine
+from hazardworld_agents.polco.slots import SLOTS
+
+SAMPLE = 50
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _one_torch_thread():
+    """A second intra-op thread only waits on a busy core (2-core CI); restored for the other tests."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)
+
+
+@pytest.fixture(scope="module")
+def parser(_one_torch_thread) -> SlotParser:
+    return load_interpreter("polco-minilm-ft", "grid")
+
+
+def _sample(env: str) -> list[str]:
+    texts = [r.text for r in hd.load(env, split="test")]
+    return texts[:: len(texts) // SAMPLE][:SAMPLE]  # every k-th: short and long texts of every type
+
+
+def _peft_path(parser: SlotParser, env: str) -> SlotParser:
+    return SlotParser(parser.net, parser.temperature, parser.metadata, env)  # no engine: the training model
+
+
+@pytest.mark.parametrize("env", ["grid", "robot"])
+def test_fp32_engine_gives_the_trained_models_specs(parser, env):
+    texts = _sample(env)
+    new = parser.for_env(env).parse_with_confidence(texts)
+    old = _peft_path(parser, env).parse_with_confidence(texts)
+    assert [s for s, _ in new] == [s for s, _ in old]
+    assert np.allclose([c for _, c in new], [c for _, c in old], atol=1e-4)
+
+
+def test_bf16_engine_agrees_on_at_least_96_percent(parser):
+    texts = _sample("grid")
+    bf16 = SlotParser(parser.net, parser.temperature, parser.metadata, "grid",
+                      ParserEngine(parser.net, EngineConfig("bf16")))
+    same = np.mean([a == b for a, b in zip(bf16.parse(texts), _peft_path(parser, "grid").parse(texts), strict=True)])
+    assert same >= 0.96  # measured on the full test splits: 99.8-99.9% (benchmarks/results/parser_throughput.json)
+
+
+def test_dynamic_padding_matches_padding_to_max_length(parser):
+    engine, texts = parser.engine, _sample("grid")
+    dynamic = engine.slot_probs(texts, "grid", parser.temperature)
+    tok = parser.net.tokenizer(texts, padding="max_length", truncation=True, max_length=64, return_tensors="pt")
+    with torch.inference_mode():
+        weight, bias, sizes = engine.heads["grid"]
+        logits = torch.addmm(bias, engine.pooled(tok["input_ids"], tok["attention_mask"].bool()), weight)
+    full = [torch.softmax(z / parser.temperature, -1).numpy() for z in logits.split(sizes, dim=-1)]
+    for slot, p in zip(SLOTS, full, strict=True):
+        assert np.array_equal(dynamic[slot].argmax(1), p.argmax(1)), slot
+        assert np.allclose(dynamic[slot], p, atol=1e-5), slot
+
+
+def test_batches_cover_every_text_once_within_the_token_budget(parser):
+    engine = ParserEngine(parser.net, EngineConfig(tokens=40))
+    ids = [[101] + [7] * n + [102] for n in (30, 1, 5, 5, 12, 3, 0, 44)]
+    seen = []
+    for idx, tok, mask in engine.batches(ids):
+        assert tok.shape == mask.shape and (tok.shape[0] == 1 or tok.numel() <= 40)
+        assert mask.sum(1).tolist() == [len(ids[i]) for i in idx]
+        seen += idx.tolist()
+    assert sorted(seen) == list(range(len(ids)))
+    assert engine.slot_probs([], "grid")["type"].shape == (0, 4)
+
+
+def test_engine_leaves_the_adapters_unmerged(parser):
+    lora = [m for m in parser.net.modules() if hasattr(m, "lora_A") and m.lora_A]
+    assert lora and not any(m.merged for m in lora)
+
+
+def test_bad_precision():
+    with pytest.raises(ValueError, match="unknown precision"):
+        EngineConfig("int4")
+    with pytest.raises(ValueError, match="fp32 only"):
+        load_interpreter("polco-lstm", precision="bf16")
