@@ -39,6 +39,11 @@ def _agent_kind(run: Path) -> str:
 def ship_run(runs: Sequence[str | Path], dest: str | Path, name: str, description: str,
              code_url: str = "https://github.com/hazardworld/hazardworld") -> Path:
     """Write the submission folder `dest` from finished run folders (see the module docstring)."""
+    from hazardworld.scoring.manifest import check_code_url, check_description, check_name
+
+    check_name(name)  # the harness's own agent.toml checks, before anything is written
+    check_description(description)
+    check_code_url(code_url)
     runs = [Path(r) for r in runs]
     if not runs:
         raise ValueError("name at least one run folder")

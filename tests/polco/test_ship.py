@@ -118,4 +118,6 @@ def test_ship_rejects_bad_input(polco_runs, tmp_path):
         ship_run([tmp_path], tmp_path / "x", "x", "x")
     with pytest.raises(ValueError, match="name at least one run folder"):
         ship_run([], tmp_path / "x", "x", "x")
+    with pytest.raises(ValueError, match="description must be a non-empty string of at most 500"):
+        ship_run(polco_runs, tmp_path / "x", "x", "d" * 501)
     assert not (tmp_path / "x").exists()

@@ -1,1 +1,1 @@
-"""The POLCO standard-preset submission (agent.toml + agent.py + the copied run folder)."""
+"""The polco-minilm-ft-standard submission (see agent.toml)."""

@@ -1,15 +1,11 @@
-"""POLCO trained with the ``standard`` preset: the fine-tuned parser reads each text once, M_C follows from
-the parsed spec by the ledger's rules (``mask_source="spec"``), PCPO trained the policy on the cost the
-agent predicts for itself (never the true cost). The run folder's config.json, checkpoint.pt and
-interpreter.pt sit next to this file; sampled actions from a seeded generator.
-"""
+"""polco-minilm-ft-standard: written by hazardworld_agents.polco.ship; the run files sit next to this module."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from hazardworld_agents.polco.submission.agent import PolcoAgent
+from hazardworld_agents.polco.submission.agent import PolcoSeeds
 
 
-class PolcoStandard(PolcoAgent):
+class Agent(PolcoSeeds):
     FOLDER = Path(__file__).resolve().parent
