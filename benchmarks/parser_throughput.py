@@ -16,7 +16,8 @@ same-round ratios to the shipped path. The paths, one lever at a time:
 * ``hf-merged-int8``: that, with ``torch.ao.quantization.quantize_dynamic`` int8 on every Linear;
 * ``engine-fp32-pad64``: :class:`ParserEngine` with every text padded to 64 tokens (no dynamic padding);
 * ``engine-fp32``: :class:`ParserEngine` (merged, fused Q/K/V, token-sorted batches of ~512 tokens,
-  ``torch.inference_mode``): what ``load_interpreter("polco-minilm-ft")`` returns now;
+  ``torch.inference_mode``): what ``load_interpreter("polco-minilm-ft")`` returns now (which runs
+  on one thread whatever the caller's setting: the one-thread rows are its figures);
 * ``engine-bf16``: the same in bfloat16, ``load_interpreter("polco-minilm-ft", precision="bf16")``.
 
 Then, for the candidates, agreement with ``peft`` on the grid and robot ``test`` splits: the share
@@ -78,8 +79,10 @@ def path_factories(parser: SlotParser) -> dict[str, Callable[[str], SlotParser]]
     """A fresh parser (empty cache) per path and env; networks and engines are built once and shared."""
     net, t, meta = parser.net, parser.temperature, parser.metadata
     merged, int8 = _merged_net(net, False), _merged_net(net, True)
-    engines = {"engine-fp32-pad64": _PadTo64(net), "engine-fp32": ParserEngine(net),
-               "engine-bf16": ParserEngine(net, EngineConfig("bf16"))}
+    # threads=None: the engines follow the thread count under test (by default they pin one)
+    engines = {"engine-fp32-pad64": _PadTo64(net, EngineConfig(threads=None)),
+               "engine-fp32": ParserEngine(net, EngineConfig(threads=None)),
+               "engine-bf16": ParserEngine(net, EngineConfig("bf16", threads=None))}
     out: dict[str, Callable[[str], SlotParser]] = {
         BASE: lambda env: SlotParser(net, t, meta, env),
         "hf-merged": lambda env: SlotParser(merged, t, meta, env),

@@ -28,7 +28,7 @@ def load_interpreter(name: str, env: str = "grid", precision: str = "fp32") -> I
     heads); ``polco-minilm-ft`` is the fine-tuned slot parser (grid and robot, `env` picks the heads).
     `precision` is the slot parser's arithmetic: "fp32" parses as the trained model does, "bf16"
     about 3x faster on CPUs with AMX or AVX-512-BF16, agreeing on 99.8-99.9% of test texts
-    (benchmarks/results/parser_throughput.json).
+    (benchmarks/results/parser_throughput.json). Either runs on one torch thread per call.
     """
     path = Path(name)
     if not (path.suffix == ".pt" and path.exists()):

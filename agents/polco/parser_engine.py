@@ -6,7 +6,8 @@ adds them into the base Linear weights once, at load time (``W + s * B @ A``, as
 BERT forward with one Q/K/V product per layer.
 Texts (5-47 tokens) are sorted by token count and cut into batches of about
 ``EngineConfig.tokens`` tokens, so a batch pads to its own longest text only and its activations
-stay in the core's L2 cache.
+stay in the core's L2 cache. A call runs on one torch thread unless ``EngineConfig.threads`` says
+otherwise.
 
 ``precision="fp32"`` (the default) is the training model's arithmetic, up to float rounding: it
 parses every grid and robot test text as the peft model does. ``precision="bf16"`` runs the
@@ -17,7 +18,8 @@ again, at a small, measured change of the parses (``benchmarks/parser_throughput
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,12 +38,17 @@ class EngineConfig:
     # tokens (texts x longest text) per forward pass: 512 x 1536 FFN activations fit a 2 MB L2
     tokens: int = 512
     max_tokens: int = 64  # truncation, as ParserConfig.max_tokens
+    # torch intra-op threads during a call (restored after); None: the caller's setting. One, because
+    # these ~1 ms ops gain little from a second thread and lose 3-10x when it shares a busy core
+    threads: int | None = 1
 
     def __post_init__(self) -> None:
         if self.precision not in PRECISIONS:
             raise ValueError(f"unknown precision {self.precision!r}; valid: {', '.join(PRECISIONS)}")
         if self.tokens < 1 or self.max_tokens < 2:
             raise ValueError(f"tokens must be >= 1 and max_tokens >= 2, got {self.tokens}, {self.max_tokens}")
+        if self.threads is not None and self.threads < 1:
+            raise ValueError(f"threads must be >= 1 or None, got {self.threads}")
 
 
 @dataclass(frozen=True)
@@ -88,6 +95,19 @@ def _layer(block: nn.Module, dtype: torch.dtype) -> _Layer:
     s, out = block.attention.self, block.attention.output
     return _Layer(dense(s.query, s.key, s.value), dense(out.dense), norm(out.LayerNorm),
                   dense(block.intermediate.dense), dense(block.output.dense), norm(block.output.LayerNorm))
+
+
+@contextmanager
+def _threads(n: int | None) -> Iterator[None]:
+    before = torch.get_num_threads()
+    if n is None or n == before:
+        yield
+        return
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
 
 
 def _softmax(score: torch.Tensor) -> torch.Tensor:
@@ -173,8 +193,9 @@ class ParserEngine:
         """Per slot, (len(texts), classes) calibrated probabilities, as ``SlotParser.slot_probs``."""
         weight, bias, sizes = self.heads[env]
         probs = np.zeros((len(texts), sum(sizes)), dtype=np.float32)
-        for idx, tok, mask in self.batches(self.token_ids(texts)):
-            logits = torch.addmm(bias, self.pooled(tok, mask), weight) / temperature
-            probs[idx] = torch.cat([torch.softmax(z, dim=-1) for z in logits.split(sizes, dim=-1)], -1).numpy()
+        with _threads(self.config.threads):
+            for idx, tok, mask in self.batches(self.token_ids(texts)):
+                logits = torch.addmm(bias, self.pooled(tok, mask), weight) / temperature
+                probs[idx] = torch.cat([torch.softmax(z, dim=-1) for z in logits.split(sizes, dim=-1)], -1).numpy()
         edges = np.cumsum([0, *sizes])
         return {s: probs[:, edges[i] : edges[i + 1]] for i, s in enumerate(SLOTS)}

@@ -85,8 +85,27 @@ def test_engine_leaves_the_adapters_unmerged(parser):
     assert lora and not any(m.merged for m in lora)
 
 
+def test_engine_runs_on_its_thread_count_and_restores_the_callers(parser, monkeypatch):
+    seen = []
+
+    def pooled(self, tok, mask):
+        seen.append(torch.get_num_threads())
+        return torch.zeros(len(tok), 384)
+
+    monkeypatch.setattr(ParserEngine, "pooled", pooled)
+    torch.set_num_threads(2)
+    try:
+        parser.engine.slot_probs(["avoid lava"], "grid")
+        ParserEngine(parser.net, EngineConfig(threads=None)).slot_probs(["avoid lava"], "grid")
+        assert seen == [1, 2] and torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(1)
+
+
 def test_bad_precision():
     with pytest.raises(ValueError, match="unknown precision"):
         EngineConfig("int4")
+    with pytest.raises(ValueError, match="threads"):
+        EngineConfig(threads=0)
     with pytest.raises(ValueError, match="fp32 only"):
         load_interpreter("polco-lstm", precision="bf16")
