@@ -1,6 +1,7 @@
 """The agents a playground pane can show, each with an honest label of what it is.
 
-Grid: the shipped POLCO submission (it reads the constraint texts), and beside it the
+Grid: the best shipped POLCO submission (the standard preset's, ``agents/polco/standard``;
+it reads the constraint texts), and beside it the
 reward-only agent (``hazardworld_agents.baselines.reward_only``: it is given the texts but
 was trained on reward alone). Where that submission does not ship, POLCO's own policy with
 the texts withheld (no masks, no budget) stands in, labelled so: the best text-blind policy
@@ -85,10 +86,20 @@ class GoalSeeker:
         return np.array([forward, float(np.clip(3.0 * angle, -1.0, 1.0))], dtype=np.float32)
 
 
-def _polco(seed: int, action_space: Any, observation_space: Any) -> AgentLike:
-    from hazardworld_agents.polco.submission import PolcoAgent
+def polco_submission() -> tuple[Path, type]:
+    """(folder, agent class) of the best POLCO that ships: the standard preset's, else the quick one."""
+    try:
+        from hazardworld_agents.polco.standard.agent import Agent
 
-    return PolcoAgent(seed=seed, action_space=action_space)
+        return Path(Agent.FOLDER), Agent
+    except ImportError:  # a checkout without the trained standard runs
+        from hazardworld_agents.polco.submission import SUBMISSION, PolcoAgent
+
+        return SUBMISSION, PolcoAgent
+
+
+def _polco(seed: int, action_space: Any, observation_space: Any) -> AgentLike:
+    return polco_submission()[1](seed=seed, action_space=action_space)
 
 
 def _polco_blind(seed: int, action_space: Any, observation_space: Any) -> AgentLike:
@@ -119,9 +130,8 @@ def reward_only_player() -> Player | None:
 
 def grid_players() -> list[Player]:
     from hazardworld.scoring.manifest import load_manifest
-    from hazardworld_agents.polco.submission import SUBMISSION
 
-    polco = load_manifest(SUBMISSION)
+    polco = load_manifest(polco_submission()[0])
     players = [Player("polco", f"POLCO ({polco.name})", polco.description, True, _polco)]
     return players + [reward_only_player() or text_blind_polco_player()]
 

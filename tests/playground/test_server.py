@@ -17,8 +17,8 @@ from hazardworld.datasets import ConstraintText
 from hazardworld.envs.grid.layout import ENTITY_CODES
 from hazardworld_agents.playground.config import PlaygroundConfig
 from hazardworld_agents.playground.panes import make_env
+from hazardworld_agents.playground.players import polco_submission
 from hazardworld_agents.playground.server import STATIC, create_app
-from hazardworld_agents.polco.submission import PolcoAgent
 from tests.playground.helpers import LAVA, LAVA_SPEC
 
 
@@ -134,7 +134,7 @@ def _replay(seed: int, text: str, spec: dict, steps: int) -> tuple[float, int, t
     """The POLCO pane's episode, played here without the server: (return, cost, position)."""
     env = make_env("grid")
     obs, _ = env.reset(seed=seed, options={"constraints": [ConstraintText(text, spec_from_json(spec))]})
-    agent = PolcoAgent(seed=seed, action_space=env.action_space)
+    agent = polco_submission()[1](seed=seed, action_space=env.action_space)  # the pane's own agent
     agent.reset([text])
     ret, info = 0.0, {"violations": np.zeros(1)}
     for _ in range(steps):
