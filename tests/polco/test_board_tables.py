@@ -21,7 +21,8 @@ ENTRY = {
 def test_row_holds_the_board_figures():
     md = tables({"grid-quick": [ENTRY]})
     assert "#### grid-quick (tolerance 0.5)" in md
-    assert "| 1 | a | 0,1 | yes | 4.50 [4.00, 5.00] | 0.10 [0.00, 0.30] | 0.05 | 1.0 | 0.20 [0.10, 0.30] | - | - |" in md
+    row = "| 1 | a | 0,1 | yes | 4.50 [4.00, 5.00] | 0.10 [0.00, 0.30] | 0.05 | 1.0 | 0.20 [0.10, 0.30] | - | - |"
+    assert row in md
 
 
 def test_unknown_suite():
