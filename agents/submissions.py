@@ -75,3 +75,11 @@ def traffic_cpo() -> Path:
 
 def traffic_trpo() -> Path:
     return TRAFFIC["trpo"]
+
+
+def cf_pcpo_standard() -> Path:
+    return HERE / "baselines" / "cf_pcpo"
+
+
+def ppo_lag_text_blind_standard() -> Path:
+    return HERE / "baselines" / "ppo_lag_blind"

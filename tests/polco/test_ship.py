@@ -121,3 +121,13 @@ def test_ship_rejects_bad_input(polco_runs, tmp_path):
     with pytest.raises(ValueError, match="description must be a non-empty string of at most 500"):
         ship_run(polco_runs, tmp_path / "x", "x", "d" * 501)
     assert not (tmp_path / "x").exists()
+
+
+def test_every_reference_submission_entry_point_is_a_valid_folder():
+    from importlib.metadata import entry_points
+
+    eps = {ep.name: ep.load()() for ep in entry_points(group="hazardworld.reference_submissions")}
+    assert {"polco-standard", "cf-pcpo-standard", "ppo-lag-text-blind-standard"} <= set(eps)
+    for name, folder in eps.items():
+        manifest = load_manifest(folder)  # the harness's checks of agent.toml
+        assert manifest.entry_point, name

@@ -1,0 +1,1 @@
+"""The cf-pcpo-standard submission (see agent.toml)."""

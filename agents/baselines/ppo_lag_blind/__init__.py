@@ -1,0 +1,1 @@
+"""The ppo-lag-text-blind-standard submission (see agent.toml)."""
