@@ -11,11 +11,13 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from hazardworld.leaderboard.render import ci as render_ci
+
 TYPES = ("budgetary", "relational", "sequential")
 
 
 def ci(m: Mapping[str, float] | None) -> str:
-    return "-" if not m else f"{m['mean']:.2f} [{m['lo']:.2f}, {m['hi']:.2f}]"
+    return "-" if not m else render_ci(m)  # "-": the type has no episodes on that board
 
 
 def suite_table(entries: Sequence[Mapping[str, Any]]) -> str:

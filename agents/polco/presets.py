@@ -76,6 +76,12 @@ class Preset:
             "fvp_subsample": self.fvp_subsample,
         }
 
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Preset:
+        """The inverse of :meth:`to_dict` (a run's config.json "preset"); unknown keys are an error."""
+        reject_unknown_keys(cls, data, "preset keys")
+        return cls(**{**data, "hidden": tuple(data.get("hidden", cls.hidden))})
+
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["hidden"] = list(self.hidden)

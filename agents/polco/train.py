@@ -40,6 +40,7 @@ from hazardworld_agents.core.progress import ProgressLog
 from hazardworld_agents.core.rollout import make_vector_env
 from hazardworld_agents.polco.bookkeeping import true_excess_cost
 from hazardworld_agents.polco.corpus import corpus_texts
+from hazardworld_agents.polco.curves import trailing_mean
 from hazardworld_agents.polco.policy import PolcoEncoder
 from hazardworld_agents.polco.presets import Preset, get_preset
 from hazardworld_agents.polco.text import build_vocab
@@ -192,20 +193,9 @@ def load_run(run_dir: str | Path) -> tuple[AgentConfig, Preset, dict[str, Any], 
     cfg = AgentConfig.from_dict(config["agent"])
     if (run_dir / "interpreter.pt").exists():  # the run's own copy, wherever the folder has moved
         cfg = AgentConfig.from_dict({**asdict(cfg), "interpreter": str(run_dir / "interpreter.pt")})
-    pd = dict(config["preset"])
-    pd["hidden"] = tuple(pd["hidden"])
-    preset = Preset(**pd)
+    preset = Preset.from_dict(config["preset"])
     state = torch.load(run_dir / "checkpoint.pt", map_location="cpu", weights_only=True)
     return cfg, preset, config, state
-
-
-def _smooth(values: list[float], window: int) -> np.ndarray:
-    """Trailing moving average (a batch holds few whole 200-step episodes, so single updates are noisy)."""
-    v = np.asarray(values, dtype=float)
-    if window <= 1 or len(v) == 0:
-        return v
-    c = np.cumsum(np.insert(v, 0, 0.0))
-    return np.array([(c[i + 1] - c[max(0, i + 1 - window)]) / (i + 1 - max(0, i + 1 - window)) for i in range(len(v))])
 
 
 def plot_progress(runs: dict[str, list[dict[str, float]]], path: Path, title: str = "", window: int = 1) -> Path:
@@ -221,7 +211,7 @@ def plot_progress(runs: dict[str, list[dict[str, float]]], path: Path, title: st
     for name, rows in runs.items():
         u = [r["update"] for r in rows]
         for ax, key in zip(axes, ("J_R", "J_C_true", "episode_length"), strict=True):
-            ax.plot(u, _smooth([r[key] for r in rows], window), label=name)
+            ax.plot(u, trailing_mean(np.array([r[key] for r in rows], dtype=float), window), label=name)
     for ax, lab in zip(axes, ("J_R (episode reward)", "J_C (true episode cost)", "episode length"), strict=True):
         ax.set(xlabel="update", ylabel=lab)
         ax.grid(alpha=0.3)

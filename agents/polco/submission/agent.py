@@ -58,9 +58,7 @@ def load_policy(
     if cfg.agent != "polco" or cfg.mask_source not in ("interpreter", "spec"):
         raise ValueError(f"{folder} holds a {cfg.agent!r}/{cfg.mask_source!r} run; "
                          "valid: a polco run with mask source interpreter or spec")
-    pd = dict(config["preset"])
-    pd["hidden"] = tuple(pd["hidden"])
-    algo_cfg = PCPOConfig.from_dict(Preset(**pd).algo_kwargs())
+    algo_cfg = PCPOConfig.from_dict(Preset.from_dict(config["preset"]).algo_kwargs())
     space = spaces.Dict({
         "image": spaces.Box(0, 255, (7, 7, 3), np.uint8),
         "mask_c": spaces.Box(0.0, float(K_MAX), (7, 7), np.float32),
@@ -224,9 +222,7 @@ def fine_tune(agent: PolcoAgent, env_factory: Callable[[], Any], step_budget: in
         return []
     folder, _ = agent.policy_files(agent.seed)
     config = json.loads((folder / "config.json").read_text(encoding="utf-8"))
-    pd = dict(config["preset"])
-    pd["hidden"] = tuple(pd["hidden"])
-    preset = Preset(**pd)
+    preset = Preset.from_dict(config["preset"])
     kwargs = {**preset.algo_kwargs(), "num_envs": FINE_TUNE_ENVS, "steps_per_update": FINE_TUNE_BATCH,
               "delta": preset.delta_at(preset.updates - 1)}  # go on with the schedule's last trust region
     env = PolcoObservation(SyncVectorEnv([env_factory] * FINE_TUNE_ENVS), agent.interpreter, "spec")
