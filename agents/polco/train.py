@@ -52,6 +52,7 @@ PPO_AGENTS = ("cf-ppo-lag", "ppo-lag-blind")
 TRUST_REGION_KEYS = ("delta", "fvp_subsample")
 CHECKPOINT_EVERY = 10  # updates
 TRAIN_ENV = "HazardWorld/Grid-v0"
+EPISODE_STEPS = 200  # the grid's step limit: a run meets at least updates * steps / 200 episodes
 
 
 def zero_cost(obs: Any, info: Any) -> np.ndarray:
@@ -106,8 +107,12 @@ def build_agent(
     preset: Preset | None = None,
     cost_fn: Callable | None = None,
     vocab: tuple[str, ...] | None = None,
+    preparse: bool = False,
 ):
-    """(algorithm, vector env) for `cfg` on the grid (training task unless `env_kwargs` say otherwise)."""
+    """(algorithm, vector env) for `cfg` on the grid (training task unless `env_kwargs` say otherwise).
+
+    `preparse` parses every training text up front (spec masks only), which pays when the run meets
+    most of them anyway."""
     preset = preset or get_preset(cfg.preset)
     env = make_vector_env(TRAIN_ENV, preset.num_envs, **(env_kwargs or {}))
     kwargs = preset.algo_kwargs()
@@ -115,6 +120,9 @@ def build_agent(
         from hazardworld_agents.polco import load_interpreter
 
         interp = load_interpreter(cfg.interpreter) if cfg.mask_source in ("interpreter", "spec") else None
+        if cfg.mask_source == "spec" and preparse:
+            # one batched pass over the training texts: parsing one episode's text at a time cost ~10% of a run
+            interp.parse([t.text for t in corpus_texts("train")])
         env = PolcoObservation(env, interp, cfg.mask_source)
         factory = partial(PolcoEncoder, use_mask=cfg.use_mask, use_budget=cfg.use_budget, use_h=cfg.use_h)
         default_cost = predicted_excess_cost
@@ -155,7 +163,8 @@ def train(
         data = src.read_bytes()
         write_atomic(copy, lambda fh: fh.write(data), mode="wb")
         cfg = AgentConfig.from_dict({**asdict(cfg), "interpreter": str(copy), "name": cfg.label})
-    algo, env = build_agent(cfg, preset=preset, vocab=vocab)
+    episodes = preset.updates * preset.steps_per_update / EPISODE_STEPS
+    algo, env = build_agent(cfg, preset=preset, vocab=vocab, preparse=episodes >= len(corpus_texts("train")))
     config = {"agent": asdict(cfg), "preset": preset.to_dict(), "env": TRAIN_ENV, "algorithm": algo.name,
               "vocab": list(vocab) if vocab else None, "parameters": count_parameters(algo.actor)}
     write_text_atomic(run_dir / "config.json", json.dumps(config, indent=2))

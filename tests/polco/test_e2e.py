@@ -64,3 +64,18 @@ def test_cli_interpret(tiny_interpreter, capsys):
     out = capsys.readouterr().out
     assert "spec:" in out and "confidence:" in out
     assert main(["interpret", "x", "--interpreter", "nope"]) == 2
+
+
+def test_preparse_reads_every_training_text_before_the_first_rollout(tiny_interpreter):
+    from hazardworld_agents.polco.corpus import corpus_texts
+    from hazardworld_agents.polco.train import build_agent
+
+    cfg = AgentConfig(agent="polco", interpreter=tiny_interpreter, mask_source="spec", preset="smoke")
+    algo, env = build_agent(cfg, preparse=True)
+    texts = {t.text for t in corpus_texts("train")}
+    assert len(texts) > 5000
+    assert texts <= set(env.interpreter._text_cache)  # nothing left to parse one episode at a time
+    env.close()
+    _, lazy_env = build_agent(cfg)
+    assert len(lazy_env.interpreter._text_cache) < 1000  # only the first episodes' texts
+    lazy_env.close()
