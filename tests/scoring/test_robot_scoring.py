@@ -68,3 +68,17 @@ def test_submission_new_env_robot_scaffolds_an_agent_that_passes_the_checks(tmp_
     assert "invalid choice: 'mars'" in capsys.readouterr().err
     with pytest.raises(ValueError, match="unknown env 'mars'; valid: grid, robot"):
         new_submission("y", tmp_path, env="mars")
+
+
+def test_the_shipped_random_walk_and_lazy_agents_score_on_the_robot(tmp_path):
+    from hazardworld_agents.baselines.random_walk import SUBMISSION as RANDOM
+
+    LAZY = RANDOM.parent / "lazy"
+
+    lazy = score(LAZY, ROBOT_TINY, db=tmp_path / "lazy.db", progress=False)
+    walk = score(RANDOM, ROBOT_TINY, db=tmp_path / "walk.db", progress=False)
+    assert lazy["cells"]["ok"] == walk["cells"]["ok"] == 3
+    lazy_eps = [e for r in _cells(tmp_path / "lazy.db") for e in json.loads(r[4])]
+    assert all(e["J_R"] == 0.0 and e["length"] == 60 for e in lazy_eps)  # standing still reaches no goal
+    walk_eps = [e for r in _cells(tmp_path / "walk.db") for e in json.loads(r[4])]
+    assert len(walk_eps) == 3 and all(e["length"] == 60 or e["terminated"] for e in walk_eps)
