@@ -1,7 +1,8 @@
 """HazardWorld-robot as a native gymnasium ``VectorEnv``: many MjData in one process, one model.
 
-The physics of the sub-environments runs on a small thread pool (``mj_step`` releases the
-GIL, so two cores step two worlds at once); everything after the physics (the gremlins'
+The physics runs as one ``mujoco.batch.Batch`` call per thread over a contiguous block of
+sub-environments (the call releases the GIL and loops over its worlds in C, so a thread
+costs one hand-off of the GIL per step, not one per world); everything after the physics (the gremlins'
 poses, the offsets to every object, the footprint gaps, the pseudo-lidar, rewards, costs
 and triggers) is a fixed sequence of numpy operations over the whole batch, in the same
 order and on the same memory layout as the single environment's, so the numbers are the
@@ -20,6 +21,7 @@ import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
+from mujoco.batch import Batch
 
 from hazardworld.constraints.specs import CONSTRAINT_TYPES, Budgetary, Relational, Sequential, Spec
 from hazardworld.datasets import DataSource
@@ -62,8 +64,8 @@ class HazardWorldRobotVectorEnv(VectorEnv):
     """
     ## Description
     ``num_envs`` independent HazardWorld-robot episodes in one process: one compiled MuJoCo
-    model, one ``MjData`` per sub-environment, stepped by ``num_threads`` threads
-    (``mj_step`` releases the GIL), then observations, rewards and costs computed with numpy
+    model, one state row per sub-environment in ``num_threads`` ``mujoco.batch.Batch`` blocks
+    (one GIL-free call per thread per step), then observations, rewards and costs computed with numpy
     over the batch. Each sub-environment behaves exactly like
     :class:`~hazardworld.envs.robot.builder.HazardWorldRobotEnv` with the same arguments:
     sub-env ``i`` reset with seed ``s`` gives the reference's observations, rewards, flags
@@ -161,9 +163,16 @@ class HazardWorldRobotVectorEnv(VectorEnv):
             raise ValueError(f"num_threads must be a positive int or None, got {num_threads!r}")
         # The reference checks every other argument and builds the model, the sampler and the spaces.
         ref = HazardWorldRobotEnv(
-            constraint_types=constraint_types, num_constraints=num_constraints, task=task, split=split,
-            num_entities=num_entities, walls=walls, observation_mode=observation_mode,
-            clip_actions=clip_actions, reward_distance=reward_distance, max_steps=max_steps,
+            constraint_types=constraint_types,
+            num_constraints=num_constraints,
+            task=task,
+            split=split,
+            num_entities=num_entities,
+            walls=walls,
+            observation_mode=observation_mode,
+            clip_actions=clip_actions,
+            reward_distance=reward_distance,
+            max_steps=max_steps,
             data_source=data_source,
         )
         self.num_envs = n = int(num_envs)
@@ -180,10 +189,13 @@ class HazardWorldRobotVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, n)
         self.single_observation_space = ref.observation_space
         self.observation_space = batch_space(self.single_observation_space, n)
-        self._datas = [mujoco.MjData(self.model) for _ in range(n)]
         self._pool = ThreadPoolExecutor(self.num_threads - 1, "hazardworld-robot") if self.num_threads > 1 else None
         bounds = np.linspace(0, n, self.num_threads + 1).round().astype(int)
         self._chunks = [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
+        # One single-threaded batch per block: our threads run the blocks, each batch loops in C.
+        # Not persistent: every call loads a world's state row, so a row written at reset is all there is.
+        self._batches = [Batch(self.model, hi - lo, 1) for lo, hi in self._chunks]
+        self._scratch = mujoco.MjData(self.model)  # resets are written here, then copied into a state row
         self._layout_model(ref.goal_task)
         self._allocate_state()
         self._bind_rows()
@@ -261,17 +273,30 @@ class HazardWorldRobotVectorEnv(VectorEnv):
         self._skip = np.zeros(n, dtype=bool)
 
     def _bind_rows(self) -> None:
-        """Per sub-env: its MjData's arrays and its rows of the batch arrays, as views made once.
-
-        The physics threads then copy with ``np.copyto`` between fixed views instead of
-        building new array wrappers (a property access each) for every sub-env every step.
-        """
+        """Each block's batch arrays beside the matching rows of ours (views: copied once per step per block)."""
         grem_rows = self._points[:, 1:][:, self._grem]  # a view: the gremlins' rows of every sub-env
-        self._rows = []
-        for i, d in enumerate(self._datas):
-            mocap = d.mocap_pos[self._grem_mocap, :2] if self._num_grem else None
-            self._rows.append((d, d.ctrl, self._ctrl[i], mocap, grem_rows[i], d.qpos, self._qpos[i],
-                               d.sensordata[:SENSOR_DIM], self._sensors[i]))
+        self._blocks = []
+        for (lo, hi), b in zip(self._chunks, self._batches, strict=True):
+            mocap = b.mocap_pos
+            self._blocks.append(
+                (
+                    b,
+                    lo,
+                    hi,
+                    b.ctrl,
+                    mocap[:, self._grem_mocap, :2] if self._num_grem else None,
+                    grem_rows[lo:hi],
+                    b.qpos,
+                    b.bind("sensordata")[:, :SENSOR_DIM],
+                )
+            )
+        # the state row of sub-env i and its mocap positions (for resets and for a goal moving on)
+        self._state_rows = [
+            b.state[i - lo] for (lo, hi), b in zip(self._chunks, self._batches, strict=True) for i in range(lo, hi)
+        ]
+        self._mocap_rows = [
+            b.mocap_pos[i - lo] for (lo, hi), b in zip(self._chunks, self._batches, strict=True) for i in range(lo, hi)
+        ]
 
     # -- public state -----------------------------------------------------------------------
 
@@ -392,27 +417,31 @@ class HazardWorldRobotVectorEnv(VectorEnv):
 
     def _physics(self) -> None:
         if self._pool is None:
-            self._step_rows(0, self.num_envs)
+            for block in range(len(self._blocks)):
+                self._step_block(block)
             return
-        futures = [self._pool.submit(self._step_rows, lo, hi) for lo, hi in self._chunks[1:]]
-        self._step_rows(*self._chunks[0])
+        futures = [self._pool.submit(self._step_block, k) for k in range(1, len(self._blocks))]
+        self._step_block(0)
         for f in futures:
             f.result()
 
-    def _step_rows(self, lo: int, hi: int) -> None:
-        """Step sub-envs lo..hi-1 (one thread); only their rows of the batch arrays are touched."""
-        model, skip, rows = self.model, self._skip, self._rows
-        copy, step = np.copyto, mujoco.mj_step
-        for i in range(lo, hi):
-            if skip[i]:
-                continue
-            d, d_ctrl, ctrl, d_mocap, grem_xy, d_qpos, qpos, d_sensors, sensors = rows[i]
-            copy(d_ctrl, ctrl)
-            if d_mocap is not None:
-                copy(d_mocap, grem_xy)
-            step(model, d, FRAME_SKIP)
-            copy(qpos, d_qpos)
-            copy(sensors, d_sensors)
+    def _step_block(self, k: int) -> None:
+        """Step the live sub-envs of block k (one thread); only its rows of the batch arrays are touched."""
+        b, lo, hi, ctrl, mocap, grem_xy, qpos, sensors = self._blocks[k]
+        skip = self._skip[lo:hi]
+        # A skipped row (reset after this step) keeps its state row; its copies below are overwritten by the reset.
+        np.copyto(ctrl, self._ctrl[lo:hi])
+        if mocap is not None:
+            np.copyto(mocap, grem_xy)
+        if skip.any():
+            live = np.flatnonzero(~skip)
+            if not len(live):
+                return
+            b.step(live, FRAME_SKIP)
+        else:
+            b.step(None, FRAME_SKIP)
+        np.copyto(self._qpos[lo:hi], qpos)
+        np.copyto(self._sensors[lo:hi], sensors)
 
     def _update(self) -> None:
         """The reference's GoalTask.update over the batch: vases, offsets, gaps, contacts, lidar."""
@@ -512,7 +541,7 @@ class HazardWorldRobotVectorEnv(VectorEnv):
                 self._goal_index[more] += 1
                 self._points[more, 0] = self._goals[more, self._goal_index[more]]
                 for i in more.tolist():
-                    self._datas[i].mocap_pos[self._goal_mocap, :2] = self._points[i, 0]
+                    self._mocap_rows[i][self._goal_mocap, :2] = self._points[i, 0]
                 self._update()  # the new goals' offsets and lidar (the same numbers for the other rows)
                 goal_dist = self._dist[:, 0].copy()
         self._last_goal_dist = goal_dist
@@ -543,7 +572,7 @@ class HazardWorldRobotVectorEnv(VectorEnv):
             self._constraints[i] = [s.to_json() for s in specs]
             self._missions[i] = episode.mission
             self._map_index[i] = episode.map_index
-            data = self._datas[i]
+            data = self._scratch
             mujoco.mj_resetData(model, data)
             watched = {s.entity for s in specs} | {s.trigger for s in specs if isinstance(s, Sequential)}
             task.reset(model, data, episode.layout, watched)
@@ -556,6 +585,8 @@ class HazardWorldRobotVectorEnv(VectorEnv):
             self._last_goal_dist[i] = task.last_goal_dist
             self._qpos[i] = data.qpos
             self._sensors[i] = data.sensordata[:SENSOR_DIM]
+            # the whole integration state (what mj_step reads), as the reference's MjData holds it now
+            mujoco.mj_getState(model, data, self._state_rows[i], mujoco.mjtState.mjSTATE_INTEGRATION)
         self._goal_index[idx] = 0
         self._goals_reached[idx] = 0
         self._steps[idx] = 0
@@ -564,8 +595,9 @@ class HazardWorldRobotVectorEnv(VectorEnv):
     def _observe(self, costs: np.ndarray, present: np.ndarray | None) -> tuple[Any, dict[str, Any]]:
         n = self.num_envs
         vector = np.concatenate((self._sensors, self._lidar.reshape(n, -1)), axis=1)
-        obs: Any = {"observation": vector, "mission": tuple(self._missions)} if self.observation_mode == "dict" \
-            else vector
+        obs: Any = (
+            {"observation": vector, "mission": tuple(self._missions)} if self.observation_mode == "dict" else vector
+        )
         info: dict[str, Any] = {
             "cost": costs.sum(axis=1),
             "costs": costs,
