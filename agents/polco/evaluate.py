@@ -23,6 +23,7 @@ import numpy as np
 from tqdm import tqdm
 
 from hazardworld.io import write_text_atomic
+from hazardworld_agents.core.episode_quota import EpisodeQuota
 from hazardworld_agents.polco.presets import Preset
 from hazardworld_agents.polco.train import AgentConfig, build_agent, load_run, zero_cost
 from hazardworld_agents.polco.wrapper import predicted_excess_cost
@@ -41,7 +42,12 @@ def check_protocol(name: str) -> str:
 
 
 def run_episodes(env, act: Callable[[Any], np.ndarray], episodes: int, seed: int, progress: bool = False) -> list[dict]:
-    """Play `episodes` whole episodes on a (next-step autoreset) VectorEnv; one record per episode."""
+    """Play `episodes` whole episodes on a (next-step autoreset) VectorEnv; one record per episode.
+
+    Which episodes count never depends on how they went (:class:`EpisodeQuota`); taking the first
+    `episodes` to *finish* would favour short episodes, the ones that collect every reward quickly.
+    """
+    quota = EpisodeQuota(env.num_envs, episodes)
     obs, info = env.reset(seed=seed)
     n = env.num_envs
     ret, length = np.zeros(n), np.zeros(n, dtype=int)
@@ -49,9 +55,8 @@ def run_episodes(env, act: Callable[[Any], np.ndarray], episodes: int, seed: int
     pending = np.zeros(n, dtype=bool)
     constraints: list[Any] = [list(info["constraints"][i]) for i in range(n)]
     budgets = [np.asarray(info["budgets"][i]) for i in range(n)]
-    out: list[dict] = []
-    bar = tqdm(total=episodes, desc="evaluate", disable=not progress, mininterval=5)
-    while len(out) < episodes:
+    bar = tqdm(total=quota.total, desc="evaluate", disable=not progress, mininterval=5)
+    while not quota.full:
         action = act(obs)
         obs, reward, term, trunc, info = env.step(action)
         done = np.asarray(term) | np.asarray(trunc)
@@ -65,11 +70,11 @@ def run_episodes(env, act: Callable[[Any], np.ndarray], episodes: int, seed: int
             ret[i] += float(reward[i])
             length[i] += 1
             costs[i] += step_costs[i]
-            if done[i] and len(out) < episodes:
+            if done[i] and quota.wants(i):
                 k = len([c for c in constraints[i] if c])
                 j_c = costs[i, :k]
                 h = np.asarray(budgets[i], dtype=float).reshape(-1)[:k]
-                out.append({
+                quota.add(i, {
                     "J_R": float(ret[i]),
                     "length": int(length[i]),
                     "constraints": [dict(c) for c in constraints[i][:k]],
@@ -80,7 +85,7 @@ def run_episodes(env, act: Callable[[Any], np.ndarray], episodes: int, seed: int
                 bar.update(1)
         pending = done
     bar.close()
-    return out
+    return quota.records()
 
 
 def _padded(values: Any) -> np.ndarray:

@@ -29,6 +29,7 @@ import torch
 
 from hazardworld.io import write_text_atomic
 from hazardworld_agents.algos.registry import get_algorithm
+from hazardworld_agents.core.episode_quota import EpisodeQuota
 from hazardworld_agents.core.policies import Actor
 from hazardworld_agents.core.policy_io import PolicySpec, save_policy
 from hazardworld_agents.core.rollout import make_vector_env
@@ -81,7 +82,9 @@ TASKS: dict[str, BaselineTask] = {
 def evaluate_policy(
     actor: Actor, env_id: str, episodes: int, seed: int = 10_000, num_envs: int = 8
 ) -> dict[str, float]:
-    """Mean return, true cost and length of the first `episodes` episodes the (stochastic) actor finishes."""
+    """Mean return, true cost and length over `episodes` episodes of the (stochastic) actor.
+
+    Each sub-env's first episodes count, chosen without looking at them (:class:`EpisodeQuota`)."""
     from hazardworld_agents.core.encoders import as_obs_dict
 
     env = make_vector_env(env_id, num_envs)
@@ -90,9 +93,9 @@ def evaluate_policy(
     space = env.single_action_space
     ret, cost, length = np.zeros(num_envs), np.zeros(num_envs), np.zeros(num_envs)
     pending = np.zeros(num_envs, dtype=bool)
-    done_eps: list[tuple[float, float, float]] = []
+    quota = EpisodeQuota(num_envs, episodes)
     torch.manual_seed(seed)
-    while len(done_eps) < episodes:
+    while not quota.full:
         action = actor.dist(obs).sample().numpy()
         if hasattr(space, "low"):
             action = np.clip(action, space.low, space.high)
@@ -104,11 +107,12 @@ def evaluate_policy(
         length += valid
         done = (np.asarray(term) | np.asarray(trunc)) & valid
         for i in np.flatnonzero(done):
-            done_eps.append((ret[i], cost[i], length[i]))
+            if quota.wants(i):
+                quota.add(i, (ret[i], cost[i], length[i]))
             ret[i] = cost[i] = length[i] = 0.0
         pending = done
     env.close()
-    arr = np.asarray(done_eps[:episodes])
+    arr = np.asarray(quota.records())
     return {"J_R": float(arr[:, 0].mean()), "J_C": float(arr[:, 1].mean()), "length": float(arr[:, 2].mean()),
             "episodes": int(len(arr))}
 
