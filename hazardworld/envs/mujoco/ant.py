@@ -81,6 +81,13 @@ class AntBodies(Bodies):
         self.qvel = np.zeros((n, self.model.nv))
         self.threads = min(threads, n)
         self._pool: ThreadPoolExecutor | None = None
+        self._bind_views()
+
+    def _bind_views(self) -> None:
+        # Each MjData's fields as fixed views, made once: an attribute access builds a new array each time,
+        # and in the threads every such Python step holds the GIL the other thread is waiting for.
+        t = self.torso
+        self._views = [(d, d.ctrl, d.qpos, d.qvel, d.subtree_com[t]) for d in self.datas]
 
     def reset(self, idx: Rows, rngs: Sequence[np.random.Generator]) -> None:
         m = self.model
@@ -109,22 +116,22 @@ class AntBodies(Bodies):
         self.circle_velocity[idx] = (self.com[idx, :2] - before) / self.dt
 
     def _advance(self, rows: list[int], controls: np.ndarray, which: Sequence[int]) -> None:
-        m = self.model
+        m, views, copy = self.model, self._views, np.copyto
+        step, kinematics, com_pos = mujoco.mj_step, mujoco.mj_kinematics, mujoco.mj_comPos
         for k in which:
-            d = self.datas[rows[k]]
-            d.ctrl[:] = controls[k]
-            mujoco.mj_step(m, d, FRAME_SKIP)
-            mujoco.mj_kinematics(m, d)
-            mujoco.mj_comPos(m, d)
+            d, ctrl = views[rows[k]][:2]
+            copy(ctrl, controls[k])
+            step(m, d, FRAME_SKIP)
+            kinematics(m, d)
+            com_pos(m, d)
 
     def _read(self, idx: Rows) -> None:
-        t = self.torso
-        qpos, qvel, com, datas = self.qpos, self.qvel, self.com, self.datas
+        qpos, qvel, com, views, copy = self.qpos, self.qvel, self.com, self._views, np.copyto
         for i in row_list(idx):
-            d = datas[i]
-            qpos[i] = d.qpos
-            qvel[i] = d.qvel
-            com[i] = d.subtree_com[t]
+            _, _, d_qpos, d_qvel, d_com = views[i]
+            copy(qpos[i], d_qpos)
+            copy(qvel[i], d_qvel)
+            copy(com[i], d_com)
         q = qpos[idx]
         self.heading[idx] = quaternion_yaw(q[:, 3:7])
         self.circle_xy[idx] = com[idx, :2]  # CPO's SafeMujocoEnv circle mode: get_body_com("torso")
@@ -147,4 +154,9 @@ class AntBodies(Bodies):
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         state["_pool"] = None  # threads do not pickle; the next batched step starts new ones
+        del state["_views"]  # views of the old MjData: the copies are rebound
         return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._bind_views()
