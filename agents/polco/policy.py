@@ -16,6 +16,7 @@ import torch
 from gymnasium import spaces
 from torch import nn
 
+from hazardworld_agents.core.conv_grad import conv2d
 from hazardworld_agents.polco.wrapper import H_MAX
 
 NUM_OBJECTS = 13  # minigrid's 0..10 plus water (11) and grass (12)
@@ -56,7 +57,8 @@ class ObsCNN(nn.Module):
     """(B, C, 7, 7) -> (B, out_dim): two 3x3 convolutions and a linear layer.
 
     `net` is the plain definition (and the checkpoints' parameter names); `forward` computes the same
-    function in the channels-last layout, where oneDNN's CPU convolutions are faster (issue 13).
+    function in the channels-last layout, where oneDNN's CPU convolutions are faster, with derivatives
+    that stay on oneDNN's plain kernels (issue 13).
     """
 
     def __init__(self, in_channels: int, channels: int = 16, out_dim: int = 64) -> None:
@@ -75,7 +77,9 @@ class ObsCNN(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         conv1, _, conv2, _, _, linear, _ = self.net
         x = x.contiguous(memory_format=torch.channels_last)  # a no-op for observation_planes' output
-        h = torch.relu(conv2(torch.relu(conv1(x))))
+        # conv_grad's convolution: the same values, a faster second derivative (the FVPs)
+        h = torch.relu(conv2d(x, conv1.weight, conv1.bias, conv1.padding[0]))
+        h = torch.relu(conv2d(h, conv2.weight, conv2.bias, conv2.padding[0]))
         # Flatten in (y, x, channel) order, a view of the channels-last activations, with the linear
         # layer's columns permuted to match (its weight is stored in Flatten's (channel, y, x) order).
         b, c, hh, ww = h.shape
