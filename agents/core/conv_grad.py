@@ -6,7 +6,7 @@ generic double backward of a convolution gets the weight term by a convolution o
 batch) tensors, slow on CPU for small images and large batches (a third of an FVP of POLCO's encoder).
 Here the first derivatives are themselves autograd functions whose derivatives are again convolutions,
 input gradients or weight gradients, so every order is one of three oneDNN kernels (an FVP is about 1.4x
-faster; the first-order backward costs the same).
+faster; the first-order backward costs the same). Reverse mode only: no forward-mode (jvp) rule.
 """
 
 from __future__ import annotations

@@ -33,7 +33,7 @@ def legacy_planes(obs: dict[str, np.ndarray], use_mask: bool = True, use_budget:
 def assert_close_to_scale(a: torch.Tensor, b: torch.Tensor, tol: float = 1e-5) -> None:
     """Equal up to float32 summation order (which oneDNN picks by layout and thread count): activations and
     gradients summed over a batch reach a few hundred, so compare to the largest entry, not to 1e-5 absolute."""
-    torch.testing.assert_close(a, b, rtol=0, atol=tol * float(b.abs().max()))
+    torch.testing.assert_close(a, b, rtol=0, atol=tol * float(b.detach().abs().max()))
 
 
 def randomize(module: nn.Module, seed: int) -> None:
@@ -121,3 +121,15 @@ def test_encoder_matches_the_plain_network_and_keeps_its_parameter_names(use_mas
     obs = random_obs(np.random.default_rng(6), 16)
     feat = enc(obs)[:, : enc.cnn.out_dim]
     assert_close_to_scale(feat, enc.cnn.net(legacy_planes(obs, use_mask, use_budget)))
+
+
+def test_constraint_fusion_cnn_matches_the_plain_network():
+    from hazardworld_agents.baselines.constraint_fusion import ConstraintFusionEncoder
+
+    space = spaces.Dict({"image": spaces.Box(0, 255, (7, 7, 3), np.uint8), "mission": spaces.Text(200)})
+    enc = ConstraintFusionEncoder(space, vocab=("avoid", "lava", "water"))
+    randomize(enc, 7)
+    obs = random_obs(np.random.default_rng(8), 16)
+    obs["mission"] = np.array(["avoid lava"] * 8 + ["avoid water"] * 8, dtype=object)
+    feat = enc(obs)[:, : enc.cnn.out_dim]
+    assert_close_to_scale(feat, enc.cnn.net(legacy_planes(obs)[:, :NUM_OBJECTS].contiguous()))
