@@ -34,7 +34,8 @@ def group_runs(root: Path) -> dict[str, list[Path]]:
     """label -> the finished run folders under `root` (those with summary.json), sorted by name."""
     groups: dict[str, list[Path]] = {}
     for run in sorted(p.parent for p in root.glob("*/summary.json")):
-        label = json.loads((run / "config.json").read_text(encoding="utf-8"))["agent"]["name"] or run.name
+        agent = json.loads((run / "config.json").read_text(encoding="utf-8"))["agent"]
+        label = agent.get("name") or agent.get("agent") or run.name  # seeds of one unnamed agent share a label
         groups.setdefault(label, []).append(run)
     return groups
 

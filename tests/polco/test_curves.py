@@ -39,3 +39,10 @@ def test_trailing_mean_bad_window():
     assert trailing_mean(np.array([2.0]), 5).tolist() == [2.0]
     with pytest.raises(ValueError, match="window must be >= 1, got 0"):
         trailing_mean(np.array([1.0]), 0)
+
+
+def test_unnamed_runs_group_by_agent(tmp_path):
+    for name in ("polco-robot_s0", "polco-robot_s1"):
+        run = _run(tmp_path, name, "", [1, 2])
+        (run / "config.json").write_text(json.dumps({"agent": {"agent": "polco-robot", "name": ""}}))
+    assert {k: len(v) for k, v in group_runs(tmp_path).items()} == {"polco-robot": 2}
