@@ -61,6 +61,11 @@ def seed_band(runs: Sequence[dict[str, np.ndarray]], key: str, window: int) -> t
     return runs[0]["update"][:n], curves.mean(0), curves.min(0), curves.max(0)
 
 
+def _preset(run: Path) -> dict:
+    """The run's preset (name, steps per update, ...) from its config.json; {} where it records none."""
+    return json.loads((run / "config.json").read_text(encoding="utf-8")).get("preset") or {}
+
+
 def plot_seed_bands(groups: dict[str, list[Path]], path: Path, window: int = 5, title: str = "") -> Path:
     import matplotlib
 
@@ -69,6 +74,9 @@ def plot_seed_bands(groups: dict[str, list[Path]], path: Path, window: int = 5, 
 
     from hazardworld.io import atomic_path
 
+    presets = {json.dumps(_preset(r)) for rs in groups.values() for r in rs}
+    preset = _preset(next(r for rs in groups.values() for r in rs)) if len(presets) == 1 else {}
+    per_update = f" ({preset['steps_per_update']:,} steps each)" if "steps_per_update" in preset else ""
     fig, axes = plt.subplots(1, len(PANELS), figsize=(4.2 * len(PANELS), 3.4))
     for label, runs in groups.items():
         data = [read_progress(r) for r in runs]
@@ -78,10 +86,11 @@ def plot_seed_bands(groups: dict[str, list[Path]], path: Path, window: int = 5, 
             if len(runs) > 1:
                 ax.fill_between(u, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
     for ax, (_, name) in zip(axes, PANELS, strict=True):
-        ax.set(xlabel="update (10,000 steps each)", ylabel=name)
+        ax.set(xlabel=f"update{per_update}", ylabel=name)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
-    fig.suptitle(title or f"standard preset: mean over training seeds, band = min..max, trailing mean of {window}")
+    name = f"{preset['name']} preset: " if "name" in preset else ""
+    fig.suptitle(title or f"{name}mean over training seeds, band = min..max, trailing mean of {window}")
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=100)
