@@ -7,7 +7,8 @@ was trained on reward alone). Where that submission does not ship, POLCO's own p
 the texts withheld (no masks, no budget) stands in, labelled so: the best text-blind policy
 that ships (measured on 40 evaluation-map episodes of ``HazardWorld/Grid-v0``: return 4.2
 and cost 22.1, against the random walk's 3.1 and 23.2).
-Robot: no trained robot agent ships, so a scripted goal-seeker that ignores the text.
+Robot: the shipped POLCO-robot (``agents/polco/robot_quick``; it reads the texts) where it
+ships, and beside it a scripted goal-seeker that ignores the text.
 """
 
 from __future__ import annotations
@@ -148,11 +149,33 @@ def text_blind_polco_player() -> Player:
     )
 
 
+ROBOT_POLCO_PACKAGE = "hazardworld_agents.polco.robot_quick"
+
+
+def robot_polco_player() -> Player | None:
+    """The shipped POLCO-robot submission as a player, or None where it does not ship."""
+    if importlib.util.find_spec(ROBOT_POLCO_PACKAGE) is None:
+        return None
+    from hazardworld.scoring.manifest import load_manifest
+
+    folder = Path(importlib.import_module(ROBOT_POLCO_PACKAGE).__file__).resolve().parent
+    if not (folder / "agent.toml").exists():
+        return None
+    manifest = load_manifest(folder)
+
+    def make(seed: int, action_space: Any, observation_space: Any) -> AgentLike:
+        cls = getattr(importlib.import_module(f"{ROBOT_POLCO_PACKAGE}.{manifest.module}"), manifest.class_name)
+        return cls(seed=seed, action_space=action_space, observation_space=observation_space)
+
+    return Player("polco-robot", f"POLCO-robot ({manifest.name})", manifest.description, True, make)
+
+
 def robot_players() -> list[Player]:
-    return [
+    polco = robot_polco_player()
+    return ([polco] if polco else []) + [
         Player(
             "goal-seeker",
-            "No trained robot agent ships yet: a scripted goal-seeker",
+            "A scripted goal-seeker (it ignores the text)",
             "It steers toward the goal by its lidar and ignores the text, so this view shows how your "
             "constraint is charged, not an agent obeying it.",
             False,

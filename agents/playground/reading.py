@@ -3,8 +3,8 @@
 * :func:`split_texts` checks the text box (one constraint per line) and names what is wrong;
 * a reader turns texts into :class:`Reading` values: :class:`InterpreterReader` (grid: a
   shipped POLCO interpreter, the best one by its measured held-out parse accuracy unless
-  one is named) or :class:`CorpusReader` (robot: no robot interpreter ships, so an exact
-  match in the labelled robot corpus, else "pick the spec by hand");
+  one is named; robot: the fine-tuned slot parser's robot heads) or :class:`CorpusReader` (where no
+  robot parser ships: an exact match in the labelled robot corpus, else "pick the spec by hand");
 * :func:`check_specs` validates the specs sent back from the page's dropdowns.
 """
 
@@ -125,20 +125,22 @@ class SpecPhrases:
 PARSE_EVAL = Path(__file__).resolve().parents[1] / "polco" / "results" / "parse_eval.json"
 
 
-def _evaluated() -> dict[str, float]:
-    """Grid test-split accuracy (cost-equivalent) of each shipped interpreter, from parse_eval.json."""
+def _evaluated(env: str = "grid") -> dict[str, float]:
+    """`env`'s test-split accuracy (cost-equivalent) of each shipped interpreter, from parse_eval.json."""
     if not PARSE_EVAL.is_file():
         return {}
-    grid = json.loads(PARSE_EVAL.read_text(encoding="utf-8")).get("grid", {})
-    return {name: float(row["test"]["equivalent"]) for name, row in grid.items() if "test" in row}
+    rows = json.loads(PARSE_EVAL.read_text(encoding="utf-8")).get(env, {})
+    return {name: float(row["test"]["equivalent"]) for name, row in rows.items() if "test" in row}
 
 
-def interpreter_score(metadata: Mapping[str, Any]) -> float | None:
-    """The held-out parse accuracy of an interpreter: the shipped evaluation's (one corpus, every
-    interpreter), else what its own metadata records, else None."""
-    measured = _evaluated().get(str(metadata.get("name", "")))
+def interpreter_score(metadata: Mapping[str, Any], env: str = "grid") -> float | None:
+    """The held-out parse accuracy of an interpreter on `env`'s texts: the shipped evaluation's (one
+    corpus, every interpreter), else (grid) what its own metadata records, else None."""
+    measured = _evaluated(env).get(str(metadata.get("name", "")))
     if measured is not None:
         return measured
+    if env != "grid":
+        return None  # the metadata's scores are the grid's
     value: Any = metadata
     for key in INTERPRETER_SCORE:
         if not isinstance(value, Mapping) or key not in value:
@@ -191,7 +193,7 @@ class InterpreterReader:
 
     def __init__(self, interpreter: Any, name: str, unsure_below: float, domain: Domain) -> None:
         self.interpreter, self.name, self.unsure_below, self.domain = interpreter, name, unsure_below, domain
-        score = interpreter_score(interpreter.metadata)
+        score = interpreter_score(interpreter.metadata, domain.name)
         measured = f", held-out parse accuracy {score:.2f}" if score is not None else ""
         self.description = f"POLCO interpreter {name}{measured}"
         self._lock = threading.Lock()

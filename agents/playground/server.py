@@ -48,15 +48,19 @@ from hazardworld_agents.playground.reading import (
 from hazardworld_agents.playground.sessions import Session, SessionGone, SessionStore, TooManySessions, check_seed
 
 STATIC = Path(__file__).resolve().parent / "static"
+ROBOT_PARSER = "polco-minilm-ft"  # the one interpreter with robot heads
 LOCK_TIMEOUT_S = 30.0
 
 
 def make_reader(config: PlaygroundConfig) -> Reader:
     from hazardworld_agents.playground.reading import InterpreterReader, best_interpreter, corpus_reader
+    from hazardworld_agents.polco import available_interpreters, load_interpreter
 
     if config.env == "robot":
-        return corpus_reader("robot")
-    from hazardworld_agents.polco import available_interpreters, load_interpreter
+        if ROBOT_PARSER not in available_interpreters():
+            return corpus_reader("robot")
+        return InterpreterReader(load_interpreter(ROBOT_PARSER, "robot"), ROBOT_PARSER, config.unsure_below,
+                                 DOMAINS["robot"])
 
     interp, ranked = best_interpreter(available_interpreters(), load_interpreter, config.interpreter)
     name = interp.name or ranked[0]

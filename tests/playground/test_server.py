@@ -316,20 +316,23 @@ def test_robot_playground_charges_the_constraint() -> None:
     record = records[0]
     with TestClient(create_app(PlaygroundConfig(env="robot"))) as c:
         cfg = c.get("/api/config").json()
-        assert cfg["choices"]["distances"] == [0.25, 0.5, 0.75, 1.0] and "no robot interpreter" in cfg["reader"][
-            "description"]
+        assert cfg["choices"]["distances"] == [0.25, 0.5, 0.75, 1.0]
+        # the slot parser's robot heads, with their own held-out accuracy (robot test split), not the grid's
+        assert cfg["reader"]["description"] == "POLCO interpreter polco-minilm-ft, held-out parse accuracy 0.96"
         reading = c.post("/api/parse", json={"text": record.text}).json()["readings"][0]
         assert reading["spec"] == record.spec.to_json()
         sid = _session(c)
         state = c.post(f"/api/session/{sid}/run", json={"text": record.text, "specs": [reading["spec"]],
                                                         "seed": 2}).json()
-        assert len(state["panes"]) == 1 and "No trained robot agent ships" in state["panes"][0]["player"]["label"]
+        labels = [p["player"]["label"] for p in state["panes"]]
+        assert labels[0].startswith("POLCO-robot (polco-robot-quick)") and "goal-seeker" in labels[1]
+        assert state["panes"][0]["player"]["reads_text"] and not state["panes"][1]["player"]["reads_text"]
         state = c.post(f"/api/session/{sid}/step", json={"n": 40}).json()
-        pane = state["panes"][0]
-        assert pane["counters"]["steps"] == 40 or pane["done"]
-        costs = pane["robot"]["step_costs"]
-        assert set(costs) == {"hazards", "vases", "pillars", "buttons", "gremlins"}
-        assert pane["frame"] is not None or pane["frame_error"].startswith("no frame")  # GL or a clear reason
+        for pane in state["panes"]:  # the shipped POLCO-robot and the scripted goal-seeker
+            assert pane["counters"]["steps"] == 40 or pane["done"]
+            costs = pane["robot"]["step_costs"]
+            assert set(costs) == {"hazards", "vases", "pillars", "buttons", "gremlins"}
+            assert pane["frame"] is not None or pane["frame_error"].startswith("no frame")  # GL or a clear reason
 
 
 def test_tiles_in_the_state_are_the_environments(client) -> None:

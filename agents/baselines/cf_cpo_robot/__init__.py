@@ -1,0 +1,1 @@
+"""The cf-cpo-robot-quick submission (see agent.toml)."""

@@ -1,0 +1,1 @@
+"""The polco-robot-quick submission (see agent.toml)."""
