@@ -87,3 +87,15 @@ def cf_trpo_standard() -> Path:
 
 def ppo_lag_text_blind_standard() -> Path:
     return HERE / "baselines" / "ppo_lag_blind"
+
+
+def polco_lstm_standard() -> Path:
+    return HERE / "polco" / "standard_lstm"
+
+
+def polco_robot_quick() -> Path:
+    return HERE / "polco" / "robot_quick"
+
+
+def cf_cpo_robot_quick() -> Path:
+    return HERE / "baselines" / "cf_cpo_robot"

@@ -1,0 +1,1 @@
+"""The polco-lstm-standard submission (see agent.toml)."""
