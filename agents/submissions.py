@@ -99,3 +99,7 @@ def polco_robot_quick() -> Path:
 
 def cf_cpo_robot_quick() -> Path:
     return HERE / "baselines" / "cf_cpo_robot"
+
+
+def cf_trpo_robot_quick() -> Path:
+    return HERE / "baselines" / "cf_trpo_robot"

@@ -1,0 +1,1 @@
+"""The cf-trpo-robot-quick submission (see agent.toml)."""
