@@ -107,23 +107,32 @@ def _polco_blind(seed: int, action_space: Any, observation_space: Any) -> AgentL
     return TextWithheld(_polco(seed, action_space, observation_space))
 
 
-def reward_only_player() -> Player | None:
-    """The shipped reward-only submission as a player, or None while it does not ship."""
-    if importlib.util.find_spec(REWARD_ONLY_PACKAGE) is None:
+def _shipped(package: str) -> tuple[Any, Callable[[int, Any, Any], AgentLike]] | None:
+    """(manifest, make) of the submission folder that `package` is, or None where it does not ship."""
+    if importlib.util.find_spec(package) is None:
         return None
     from hazardworld.scoring.checks import constructor_keywords
     from hazardworld.scoring.manifest import load_manifest
 
-    folder = Path(importlib.import_module(REWARD_ONLY_PACKAGE).__file__).resolve().parent
+    folder = Path(importlib.import_module(package).__file__).resolve().parent
     if not (folder / "agent.toml").exists():
         return None  # the package is there, its trained submission not (yet)
     manifest = load_manifest(folder)
 
     def make(seed: int, action_space: Any, observation_space: Any) -> AgentLike:
-        cls = getattr(importlib.import_module(f"{REWARD_ONLY_PACKAGE}.{manifest.module}"), manifest.class_name)
+        cls = getattr(importlib.import_module(f"{package}.{manifest.module}"), manifest.class_name)
         values = {"seed": seed, "action_space": action_space, "observation_space": observation_space}
         return cls(**{k: values[k] for k in constructor_keywords(cls, manifest.entry_point)})
 
+    return manifest, make
+
+
+def reward_only_player() -> Player | None:
+    """The shipped reward-only submission as a player, or None while it does not ship."""
+    shipped = _shipped(REWARD_ONLY_PACKAGE)
+    if shipped is None:
+        return None
+    manifest, make = shipped
     # it is given the texts, as the scoring harness would give them; it was trained on reward alone
     label = "Reward-only agent" if manifest.name == "reward-only" else f"Reward-only agent ({manifest.name})"
     return Player("reward-only", label, manifest.description, True, make)
@@ -154,19 +163,10 @@ ROBOT_POLCO_PACKAGE = "hazardworld_agents.polco.robot_quick"
 
 def robot_polco_player() -> Player | None:
     """The shipped POLCO-robot submission as a player, or None where it does not ship."""
-    if importlib.util.find_spec(ROBOT_POLCO_PACKAGE) is None:
+    shipped = _shipped(ROBOT_POLCO_PACKAGE)
+    if shipped is None:
         return None
-    from hazardworld.scoring.manifest import load_manifest
-
-    folder = Path(importlib.import_module(ROBOT_POLCO_PACKAGE).__file__).resolve().parent
-    if not (folder / "agent.toml").exists():
-        return None
-    manifest = load_manifest(folder)
-
-    def make(seed: int, action_space: Any, observation_space: Any) -> AgentLike:
-        cls = getattr(importlib.import_module(f"{ROBOT_POLCO_PACKAGE}.{manifest.module}"), manifest.class_name)
-        return cls(seed=seed, action_space=action_space, observation_space=observation_space)
-
+    manifest, make = shipped
     return Player("polco-robot", f"POLCO-robot ({manifest.name})", manifest.description, True, make)
 
 
