@@ -29,7 +29,9 @@ same-round ratios to the shipped path. The paths, one lever at a time:
 * ``engine-bf16``: bfloat16, ``load_interpreter("polco-minilm-ft", precision="bf16")``;
 * ``engine-bf16-addmm``: bf16 with torch.addmm products (the s3 arithmetic, the new input path);
 * ``engine-bf16-sdpa``, ``engine-bf16-t1024``, ``engine-bf16-t256``: bf16 with SDPA, or with
-  batches of about 1,024 / 256 tokens.
+  batches of about 1,024 / 256 tokens;
+* ``engine-fp32-w2`` / ``engine-bf16-w2``: whole batches on two Python threads side by side, one torch
+  thread each (``load_interpreter(..., workers=2)``), where the 2-thread rows split every product in two.
 
 Every ratio is the median of same-round ratios: ``x peft`` to ``peft``, ``x s3`` to the old default
 ``engine-s3-fp32``. Then, for the candidates, agreement with ``peft`` and with ``engine-s3-fp32`` on
@@ -73,6 +75,9 @@ ENGINES: dict[str, EngineConfig] = {
     "engine-bf16-sdpa": EngineConfig("bf16", threads=None, attention="sdpa"),
     "engine-bf16-t1024": EngineConfig("bf16", threads=None, tokens=1024),
     "engine-bf16-t256": EngineConfig("bf16", threads=None, tokens=256),
+    # batches on two Python threads side by side, each on one torch thread (timed at --threads 1 only)
+    "engine-fp32-w2": EngineConfig(threads=1, workers=2),
+    "engine-bf16-w2": EngineConfig("bf16", threads=1, workers=2),
 }
 TIMED = (BASE, OLD, "engine-s3-bf16", *ENGINES)
 OPTIONAL = ("hf-merged", "hf-merged-int8", "engine-fp32-pad64")  # the first version's rows (--paths)

@@ -252,8 +252,9 @@ def is_parser_checkpoint(path: str | Path) -> bool:
     return isinstance(payload, dict) and payload.get("format") == FORMAT
 
 
-def load_parser(path: str | Path, env: str = "grid", precision: str | None = "fp32") -> SlotParser:
-    """A saved parser reading through a :class:`ParserEngine` of `precision` ("fp32", "bf16"; None: no engine)."""
+def load_parser(path: str | Path, env: str = "grid", precision: str | None = "fp32", workers: int = 1) -> SlotParser:
+    """A saved parser reading through a :class:`ParserEngine` of `precision` ("fp32", "bf16"; None: no engine)
+    running its batches on `workers` threads."""
     payload = torch.load(Path(path), map_location="cpu", weights_only=True)
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise ValueError(f"{path} is not a slot-parser checkpoint (format {FORMAT!r})")
@@ -263,5 +264,6 @@ def load_parser(path: str | Path, env: str = "grid", precision: str | None = "fp
     if unexpected or trained - set(payload["state_dict"]):
         raise ValueError(f"{path}: checkpoint does not fit the parser (unexpected {unexpected[:3]}, "
                          f"missing {sorted(trained - set(payload['state_dict']))[:3]})")
-    engine = None if precision is None else ParserEngine(net, EngineConfig(precision, max_tokens=net.config.max_tokens))
+    engine = None if precision is None else ParserEngine(
+        net, EngineConfig(precision, max_tokens=net.config.max_tokens, workers=workers))
     return SlotParser(net, float(payload["temperature"]), json.loads(payload["metadata"]), env, engine)

@@ -19,6 +19,7 @@ again, at a small, measured change of the parses (``benchmarks/parser_throughput
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
 
@@ -47,6 +48,9 @@ class EngineConfig:
     threads: int | None = 1
     attention: str = "bmm"  # "sdpa": torch's scaled_dot_product_attention on strided Q/K/V views
     gemm: str | None = None  # None: "addmm" in fp32, "onednn" in bf16 (the fastest measured of each)
+    # Python threads that run whole batches side by side, each on one torch thread (ops release the GIL):
+    # on two cores this beats two intra-op threads, which synchronise inside every ~1 ms product
+    workers: int = 1
 
     def __post_init__(self) -> None:
         if self.precision not in PRECISIONS:
@@ -62,6 +66,11 @@ class EngineConfig:
             raise ValueError(f"tokens must be >= 1 and max_tokens >= 2, got {self.tokens}, {self.max_tokens}")
         if self.threads is not None and self.threads < 1:
             raise ValueError(f"threads must be >= 1 or None, got {self.threads}")
+        if self.workers < 1:
+            raise ValueError(f"workers must be >= 1, got {self.workers}")
+        if self.workers > 1 and self.threads != 1:
+            raise ValueError(f"workers={self.workers} runs each batch on one torch thread: threads must be 1, "
+                             f"got {self.threads}")
 
 
 class _Dense:
@@ -265,12 +274,28 @@ class ParserEngine:
         """Per slot, (len(texts), classes) calibrated probabilities, as ``SlotParser.slot_probs``."""
         weight, bias, sizes = self.heads[env]
         probs = np.zeros((len(texts), sum(sizes)), dtype=np.float32)
+
+        @torch.inference_mode()  # thread-local: a pool thread needs its own
+        def run(batch: tuple[np.ndarray, torch.Tensor, torch.Tensor]) -> None:
+            idx, tok, mask = batch
+            pooled = self.pooled(tok, mask)
+            if self.proj[env] is not None:
+                pooled = torch.relu(_dense(pooled, self.proj[env]))
+            logits = torch.addmm(bias, pooled, weight) / temperature
+            probs[idx] = torch.cat([torch.softmax(z, dim=-1) for z in logits.split(sizes, dim=-1)], -1).numpy()
+
+        batches = self.padded_batches(*self.encode(texts))
         with _threads(self.config.threads):
-            for idx, tok, mask in self.padded_batches(*self.encode(texts)):
-                pooled = self.pooled(tok, mask)
-                if self.proj[env] is not None:
-                    pooled = torch.relu(_dense(pooled, self.proj[env]))
-                logits = torch.addmm(bias, pooled, weight) / temperature
-                probs[idx] = torch.cat([torch.softmax(z, dim=-1) for z in logits.split(sizes, dim=-1)], -1).numpy()
+            if self.config.workers > 1 and len(batches) > 1:
+                # longest batches first, so the last to start is short and the threads finish together
+                list(self._pool().map(run, sorted(batches, key=lambda b: -b[1].numel())))
+            else:
+                for batch in batches:
+                    run(batch)
         edges = np.cumsum([0, *sizes])
         return {s: probs[:, edges[i] : edges[i + 1]] for i, s in enumerate(SLOTS)}
+
+    def _pool(self) -> ThreadPoolExecutor:
+        if getattr(self, "_executor", None) is None:
+            self._executor = ThreadPoolExecutor(self.config.workers, thread_name_prefix="parser-engine")
+        return self._executor

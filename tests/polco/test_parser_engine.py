@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import pytest
 import torch
@@ -139,5 +141,36 @@ def test_bad_precision():
         EngineConfig("bf16", gemm="mkl")
     with pytest.raises(ValueError, match="threads"):
         EngineConfig(threads=0)
-    with pytest.raises(ValueError, match="fp32 only"):
+    with pytest.raises(ValueError, match="fp32 on one worker only"):
         load_interpreter("polco-lstm", precision="bf16")
+
+
+@pytest.mark.parametrize("precision", ["fp32", "bf16"])
+def test_two_workers_give_the_one_thread_engines_probabilities_exactly(parser, precision):
+    texts = _sample("robot") + _sample("grid")
+    config = EngineConfig(precision, tokens=128)  # small batches: several per worker
+    one = ParserEngine(parser.net, config)
+    two = ParserEngine(parser.net, EngineConfig(precision, tokens=128, workers=2))
+    assert len(two.padded_batches(*two.encode(texts))) > 4
+    ref, got = one.slot_probs(texts, "grid", parser.temperature), two.slot_probs(texts, "grid", parser.temperature)
+    for slot in SLOTS:  # each batch runs the same operations on one torch thread, whichever thread runs it
+        assert np.array_equal(got[slot], ref[slot]), slot
+    seen = set()
+
+    def pooled(self, tok, mask):
+        seen.add((threading.current_thread().name.split("_")[0], torch.get_num_threads()))
+        return torch.zeros(len(tok), 384)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(ParserEngine, "pooled", pooled)
+        two.slot_probs(texts, "grid")
+    assert seen <= {("parser-engine", 1)} and seen  # the pool's threads, one torch thread each
+
+
+def test_workers_need_one_torch_thread_each():
+    with pytest.raises(ValueError, match="workers must be >= 1, got 0"):
+        EngineConfig(workers=0)
+    with pytest.raises(ValueError, match="threads must be 1, got None"):
+        EngineConfig(workers=2, threads=None)
+    with pytest.raises(ValueError, match="workers 2 are for polco-minilm-ft"):
+        load_interpreter("polco-lstm", workers=2)
