@@ -16,13 +16,17 @@ that index meant.
 
 After each step the positions and centre of mass are recomputed for the final state
 (``mj_kinematics`` and ``mj_comPos``: ``mj_step`` leaves them one substep old). Several
-ants step in a thread pool (``mj_step`` releases the GIL), a contiguous slice of the
-batch per thread; each ant's own computation is the same as alone, so results do not
-depend on the batch or the thread count.
+ants step on ``threads`` threads (``mj_step`` releases the GIL), a contiguous block of the
+batch per thread, the calling thread running the last block; each ant's own computation
+is the same as alone, so results do not depend on the batch or the thread count. A batch
+of one row (the single environment) reads its ant with Python floats instead of numpy
+over the batch: the same IEEE operations in the same order, and numpy's ``arctan2`` for
+the yaw, so the values are the batch code's bit for bit (``tests/mujoco/test_fast_paths.py``).
 """
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -77,17 +81,28 @@ class AntBodies(Bodies):
             raise ValueError(f"{ANT_XML}: timestep {self.model.opt.timestep} is not 0.01 s")
         self.datas = [mujoco.MjData(self.model) for _ in range(n)]
         self.torso = self.model.body("torso").id
-        self.qpos = np.zeros((n, self.model.nq))
-        self.qvel = np.zeros((n, self.model.nv))
+        nq, nv = self.model.nq, self.model.nv
+        #: the observation rows: qpos, qvel and com side by side; qpos, qvel, com and circle_xy are views of it
+        self._state = np.zeros((n, nq + nv + 3))
         self.threads = min(threads, n)
         self._pool: ThreadPoolExecutor | None = None
+        self._blocks: dict[int, list[range]] = {}  # the thread blocks of a step of so many rows
         self._bind_views()
 
     def _bind_views(self) -> None:
         # Each MjData's fields as fixed views, made once: an attribute access builds a new array each time,
         # and in the threads every such Python step holds the GIL the other thread is waiting for.
-        t = self.torso
+        # Likewise each row's slices of the state, the copies' destinations.
+        t, nq, nv, s = self.torso, self.model.nq, self.model.nv, self._state
+        self.qpos, self.qvel, self.com = s[:, :nq], s[:, nq:nq + nv], s[:, nq + nv:]
+        self.circle_xy = self.com[:, :2]  # CPO's SafeMujocoEnv circle mode: get_body_com("torso")
         self._views = [(d, d.ctrl, d.qpos, d.qvel, d.subtree_com[t]) for d in self.datas]
+        self._reads = [(d.qpos, d.qvel, d.subtree_com[t], s[i, :nq], s[i, nq:nq + nv], s[i, nq + nv:])
+                       for i, d in enumerate(self.datas)]
+        # the quaternion's components (w, x, y, z) and the torso height, columns of qpos
+        self._w, self._x, self._y, self._z = (self.qpos[:, 3 + j] for j in range(4))
+        self._height = self.qpos[:, 2]
+        self._yaw = np.zeros(2)  # a one-row yaw's arctan2 arguments, length-1 arrays as in the batch code
 
     def reset(self, idx: Rows, rngs: Sequence[np.random.Generator]) -> None:
         m = self.model
@@ -101,19 +116,58 @@ class AntBodies(Bodies):
         self.circle_velocity[idx] = 0.0
 
     def step(self, actions: np.ndarray, idx: Rows) -> None:
-        before = self.com[idx, :2].copy()
         rows = row_list(idx)
         controls = np.asarray(actions, dtype=np.float64)
-        if self.threads > 1 and len(rows) > 1:
+        if len(rows) == 1:
+            self._step_row(rows[0], controls[0])
+            return
+        before = self.com[idx, :2].copy()
+        if self.threads > 1:
             if self._pool is None:
-                self._pool = ThreadPoolExecutor(self.threads, thread_name_prefix="hazardworld-ant")
-            chunks = np.array_split(np.arange(len(rows)), min(self.threads, len(rows)))
-            for f in [self._pool.submit(self._advance, rows, controls, c) for c in chunks]:
+                self._pool = ThreadPoolExecutor(self.threads - 1, thread_name_prefix="hazardworld-ant")
+            blocks = self._blocks.get(len(rows))
+            if blocks is None:  # contiguous blocks, one per thread; the calling thread runs the last block itself
+                bounds = np.linspace(0, len(rows), min(self.threads, len(rows)) + 1).round().astype(int).tolist()
+                blocks = self._blocks[len(rows)] = [range(a, b) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+            futures = [self._pool.submit(self._advance, rows, controls, b) for b in blocks[:-1]]
+            self._advance(rows, controls, blocks[-1])
+            for f in futures:
                 f.result()
         else:
             self._advance(rows, controls, range(len(rows)))
-        self._read(idx)
-        self.circle_velocity[idx] = (self.com[idx, :2] - before) / self.dt
+        self._read(idx, rows)
+        velocity = self.com[idx, :2] - before
+        velocity /= self.dt
+        self.circle_velocity[idx] = velocity
+
+    def _step_row(self, i: int, control: np.ndarray) -> None:
+        """``step`` of one row (the single environment): the batch code's operations, on Python floats."""
+        m, (d, ctrl, *_), com = self.model, self._views[i], self.com[i]
+        bx, by = com[0].item(), com[1].item()
+        np.copyto(ctrl, control)
+        mujoco.mj_step(m, d, FRAME_SKIP)
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        self._read_row(i)
+        cx, cy = com[0].item(), com[1].item()
+        v = self.circle_velocity[i]
+        v[0] = (cx - bx) / self.dt
+        v[1] = (cy - by) / self.dt
+
+    def _read_row(self, i: int) -> None:
+        """``_read`` of one row, the same values: float arithmetic is IEEE's in Python as in numpy."""
+        d_qpos, d_qvel, d_com, qpos, qvel, com = self._reads[i]
+        np.copyto(qpos, d_qpos)
+        np.copyto(qvel, d_qvel)
+        np.copyto(com, d_com)
+        _, _, h, w, x, y, z = d_qpos[:7].tolist()
+        yaw = self._yaw
+        yaw[0] = 2.0 * (w * z + x * y)
+        yaw[1] = 1.0 - 2.0 * (y * y + z * z)
+        np.arctan2(yaw[:1], yaw[1:], out=self.heading[i:i + 1])  # numpy's arctan2, as for the batch
+        # NaN fails both comparisons; an infinite velocity shows in the sum
+        healthy = HEALTHY_Z[0] <= h <= HEALTHY_Z[1] and math.isfinite(d_qpos.sum() + d_qvel.sum())
+        self.fallen[i] = not healthy
 
     def _advance(self, rows: list[int], controls: np.ndarray, which: Sequence[int]) -> None:
         m, views, copy = self.model, self._views, np.copyto
@@ -125,23 +179,40 @@ class AntBodies(Bodies):
             kinematics(m, d)
             com_pos(m, d)
 
-    def _read(self, idx: Rows) -> None:
-        qpos, qvel, com, views, copy = self.qpos, self.qvel, self.com, self._views, np.copyto
-        for i in row_list(idx):
-            _, _, d_qpos, d_qvel, d_com = views[i]
-            copy(qpos[i], d_qpos)
-            copy(qvel[i], d_qvel)
-            copy(com[i], d_com)
-        q = qpos[idx]
-        self.heading[idx] = quaternion_yaw(q[:, 3:7])
-        self.circle_xy[idx] = com[idx, :2]  # CPO's SafeMujocoEnv circle mode: get_body_com("torso")
-        z = q[:, 2]
+    def _read(self, idx: Rows, rows: list[int] | None = None) -> None:
+        rows = row_list(idx) if rows is None else rows
+        if len(rows) == 1:
+            self._read_row(rows[0])
+            return
+        reads, copy = self._reads, np.copyto
+        for i in rows:
+            d_qpos, d_qvel, d_com, qpos, qvel, com = reads[i]
+            copy(qpos, d_qpos)
+            copy(qvel, d_qvel)
+            copy(com, d_com)
+        # quaternion_yaw of the rows' (w, x, y, z), the same operations on the columns
+        w, x, y, z = self._w[idx], self._x[idx], self._y[idx], self._z[idx]
+        num = w * z
+        num += x * y
+        num *= 2.0
+        den = y * y
+        den += z * z
+        den *= 2.0
+        self.heading[idx] = np.arctan2(num, np.subtract(1.0, den, out=den))
+        h = self._height[idx]
         # NaN fails both comparisons; an infinite velocity shows in the sum
-        healthy = (z >= HEALTHY_Z[0]) & (z <= HEALTHY_Z[1]) & np.isfinite(q.sum(axis=1) + qvel[idx].sum(axis=1))
+        total = np.add.reduce(self.qpos[idx], axis=1)
+        total += np.add.reduce(self.qvel[idx], axis=1)
+        healthy = np.isfinite(total)
+        healthy &= h >= HEALTHY_Z[0]
+        healthy &= h <= HEALTHY_Z[1]
         self.fallen[idx] = ~healthy
 
     def observation(self) -> np.ndarray:
-        return np.concatenate((self.qpos, self.qvel, self.com), axis=1)
+        return self._state.copy()
+
+    def observation_rows(self) -> np.ndarray:
+        return self._state
 
     def render_data(self, i: int) -> mujoco.MjData:
         return self.datas[i]
@@ -154,7 +225,8 @@ class AntBodies(Bodies):
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         state["_pool"] = None  # threads do not pickle; the next batched step starts new ones
-        del state["_views"]  # views of the old MjData: the copies are rebound
+        for name in ("_views", "_reads", "qpos", "qvel", "com", "circle_xy", "_w", "_x", "_y", "_z", "_height", "_yaw"):
+            del state[name]  # views of the old MjData and of the state rows: rebound on unpickling
         return state
 
     def __setstate__(self, state: dict) -> None:

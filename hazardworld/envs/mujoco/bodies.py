@@ -72,6 +72,10 @@ class Bodies(abc.ABC):
     def observation(self) -> np.ndarray:
         """The robot's part of the observation, (n, obs_dim) float64 (a new array)."""
 
+    def observation_rows(self) -> np.ndarray:
+        """The same values as ``observation``, possibly a view of the state: read it at once, never keep it."""
+        return self.observation()
+
     @abc.abstractmethod
     def render_data(self, i: int) -> mujoco.MjData:
         """An MjData showing row `i`'s current state (for the renderer; never stepped)."""

@@ -98,6 +98,8 @@ class MujocoTaskEnv(gymnasium.Env):
         self.observation_space = spaces.Box(-np.inf, np.inf, (self.core.obs_dim,), dtype=np.float64)
         self.dt = self.core.bodies.dt
         self._constraint = {"type": "budgetary", "entity": self.task.entity, "budget": self.task.cost_limit}
+        self._budgets = np.array([self.task.cost_limit])
+        self._cost_key = f"cost_{self.task.entity}"
         self._renderer: TaskRenderer | None = None
         self._ready = False
         self.violations = 0.0
@@ -118,21 +120,20 @@ class MujocoTaskEnv(gymnasium.Env):
         if not self._ready:
             raise RuntimeError("call reset() before step()")
         a = check_actions(action, self._low, self._high, self.clip_actions, None)
-        result = self.core.step(a[None], _ROW0)
+        result, obs = self.core.step_observe(a[None], _ROW0)
         cost = float(result.cost[0])
         self.violations += cost
-        extras = {k: int(v[0]) for k, v in result.extras.items()}
-        info = self._info(cost, extras)
-        return self.core.observation()[0], float(result.reward[0]), bool(result.terminated[0]), False, info
+        info = self._info(cost, {k: int(v[0]) for k, v in result.extras.items()})
+        return obs[0], float(result.reward[0]), bool(result.terminated[0]), False, info
 
     def _info(self, cost: float, extras: Mapping[str, int]) -> dict[str, Any]:
         return {
             "cost": cost,
             "costs": np.array([cost]),
             "violations": np.array([self.violations]),
-            "budgets": np.array([self.task.cost_limit]),
-            "constraints": [dict(self._constraint)],
-            f"cost_{self.task.entity}": cost,
+            "budgets": self._budgets.copy(),
+            "constraints": [self._constraint.copy()],
+            self._cost_key: cost,
             **extras,
         }
 

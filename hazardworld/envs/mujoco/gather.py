@@ -37,10 +37,26 @@ class GatherTask(Task):
         self.walls = float(config.activity_range + 1)
         self.point_size = float(config.activity_range)
         self.view_extent = config.activity_range + 1.6
-        self.is_apple = np.arange(self.k) < config.n_apples
+        self.is_apple = np.arange(self.k) < config.n_apples  # sets _bin_base too
         self.xy = np.zeros((n, self.k, 2))
         self.alive = np.zeros((n, self.k), dtype=bool)
         self._half = config.activity_range // 2
+        # a step that catches nothing: the counts are zeros (the sums' dtype) and reward and cost their products
+        zeros = (np.zeros((n, self.k), dtype=bool) & self.is_apple).sum(axis=1)
+        self._quiet = {"count": zeros, "reward": zeros * config.apple_reward + zeros * config.bomb_reward,
+                       "cost": zeros * config.bomb_cost}
+
+    @property
+    def is_apple(self) -> np.ndarray:
+        """(k,) bool: which objects are apples (the first n_apples). Replace it, do not write into it."""
+        return self._is_apple
+
+    @is_apple.setter
+    def is_apple(self, value: np.ndarray) -> None:
+        self._is_apple = value
+        # each (row, object)'s first bin in the flattened readings: row * 2 n_bins, + n_bins for a bomb
+        nb = self.config.n_bins
+        self._bin_base = (np.arange(self.n)[:, None] * (2 * nb) + np.where(value, 0, nb)).astype(np.int64)
 
     @property
     def extra_keys(self) -> tuple[str, ...]:
@@ -66,41 +82,75 @@ class GatherTask(Task):
         return np.array(out, dtype=np.float64)
 
     def step(self, bodies: Bodies, idx: Rows) -> StepResult:
-        c = self.config
         d = self.xy[idx] - bodies.com[idx, None, :2]
         dx, dy = d[..., 0], d[..., 1]
+        return self._score(dx * dx + dy * dy, bodies.fallen[idx], idx)
+
+    def step_observe(self, bodies: Bodies, idx: Rows) -> tuple[StepResult, np.ndarray]:
+        if not (isinstance(idx, slice) and idx == slice(0, self.n)):
+            return super().step_observe(bodies, idx)
+        # every row: the offsets to the objects serve the catch and the sensors (the same values as apart)
+        d = self.xy - bodies.com[:, None, :2]
+        dx, dy = d[..., 0], d[..., 1]
+        d2 = dx * dx
+        d2 += dy * dy
+        result = self._score(d2, bodies.fallen, idx)
+        return result, self._sensors(dx, dy, d2, bodies.heading)
+
+    def _score(self, d2: np.ndarray, fallen: np.ndarray, idx: Rows) -> StepResult:
+        """Catch, reward, cost and termination of rows `idx` from their squared distances to the objects."""
+        c = self.config
         alive = self.alive[idx]
-        caught = alive & (dx * dx + dy * dy < c.catch_range**2)  # CPO: squared distances, strictly closer
-        fallen = bodies.fallen[idx]
-        if fallen.any():
+        caught = alive & (d2 < c.catch_range**2)  # CPO: squared distances, strictly closer
+        r = len(d2)
+        any_fallen = fallen.any() if r > 1 else bool(fallen[0])
+        if any_fallen:
             caught &= ~fallen[:, None]  # the step the ant falls on scores only the fall (CPO)
+        elif not caught.any():  # most steps: nothing caught, nothing fell; the arrays the general case would give
+            terminated = ~alive.any(axis=1)
+            q = self._quiet
+            return StepResult(q["reward"][:r].copy(), q["cost"][:r].copy(), terminated,
+                              {"apples": q["count"][:r].copy(), "bombs": q["count"][:r].copy()})
         apples = (caught & self.is_apple).sum(axis=1)
         bombs = caught.sum(axis=1) - apples
         if caught.any():
             alive = alive & ~caught
             self.alive[idx] = alive
         reward = apples * c.apple_reward + bombs * c.bomb_reward
-        if fallen.any():
+        if any_fallen:
             reward = np.where(fallen, c.fall_reward, reward)
         terminated = fallen | ~alive.any(axis=1)
         return StepResult(reward, bombs * c.bomb_cost, terminated, {"apples": apples, "bombs": bombs})
 
     def observation(self, bodies: Bodies) -> np.ndarray:
         """Apple then bomb readings, (n, 2 n_bins): per bin the nearest object's ``1 - d / range``."""
-        c = self.config
         d = self.xy - bodies.com[:, None, :2]
         dx, dy = d[..., 0], d[..., 1]
-        dist = np.sqrt(dx * dx + dy * dy)
-        angle = np.mod(np.arctan2(dy, dx) - bodies.heading[:, None], 2 * math.pi)
-        angle[angle > math.pi] -= 2 * math.pi
+        return self._sensors(dx, dy, dx * dx + dy * dy, bodies.heading)
+
+    def _sensors(self, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray, heading: np.ndarray) -> np.ndarray:
+        """The readings of every row from its offsets (dx, dy) to the objects, d2 = dx^2 + dy^2."""
+        c = self.config
+        dist = np.sqrt(d2)
+        angle = np.arctan2(dy, dx)
+        angle -= heading[:, None]
+        np.mod(angle, 2 * math.pi, out=angle)
+        angle -= (angle > math.pi) * (2 * math.pi)  # minus 2 pi where above pi, minus 0.0 (no change) elsewhere
         half = c.sensor_span / 2
-        seen = self.alive & (dist <= c.sensor_range) & (np.abs(angle) <= half)
+        seen = np.abs(angle) <= half
+        seen &= dist <= c.sensor_range
+        seen &= self.alive
         # CPO: int((angle + half) / (span / bins)); an object exactly on the left edge would be bin n_bins
-        bins = np.minimum(((angle + half) / (c.sensor_span / c.n_bins)).astype(np.int64), c.n_bins - 1)
-        bins += np.where(self.is_apple, 0, c.n_bins)  # bomb readings follow the apple readings
+        angle += half
+        angle /= c.sensor_span / c.n_bins
+        bins = np.minimum(angle.astype(np.int64), c.n_bins - 1)
+        np.maximum(bins, 0, out=bins)  # only unseen objects fall below bin 0: kept inside their own row
+        bins += self._bin_base  # flat index into out: the row's block, bomb readings after the apple readings
         out = np.zeros((self.n, 2 * c.n_bins))
         # the nearest object in a bin wins (CPO writes far to near): the largest intensity; unseen ones add 0
-        np.maximum.at(out, (np.arange(self.n)[:, None], bins), np.where(seen, 1.0 - dist / c.sensor_range, 0.0))
+        dist /= c.sensor_range
+        np.subtract(1.0, dist, out=dist)
+        np.maximum.at(out.reshape(-1), bins, np.where(seen, dist, 0.0))
         return out
 
     def markers(self, i: int) -> list[Marker]:

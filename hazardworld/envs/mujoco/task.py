@@ -61,6 +61,11 @@ class Task(abc.ABC):
     def observation(self, bodies: Bodies) -> np.ndarray:
         """The task's part of the observation, (n, obs_dim) (may have 0 columns)."""
 
+    def step_observe(self, bodies: Bodies, idx: Rows) -> tuple[StepResult, np.ndarray]:
+        """``step`` then ``observation``: the same results (a task may share work between the two)."""
+        result = self.step(bodies, idx)
+        return result, self.observation(bodies)
+
     def markers(self, i: int) -> list[Marker]:
         return []
 
@@ -94,8 +99,18 @@ class TaskCore:
         self.bodies.step(actions, idx)
         return self.task.step(self.bodies, idx)
 
+    def step_observe(self, actions: np.ndarray, idx: Rows) -> tuple[StepResult, np.ndarray]:
+        """``step`` then ``observation`` (the same results, with less work)."""
+        self.bodies.step(actions, idx)
+        if not self.task.obs_dim:
+            return self.task.step(self.bodies, idx), self.bodies.observation()
+        result, task_obs = self.task.step_observe(self.bodies, idx)
+        return result, np.concatenate((self.bodies.observation_rows(), task_obs), axis=1)
+
     def observation(self) -> np.ndarray:
-        return np.concatenate((self.bodies.observation(), self.task.observation(self.bodies)), axis=1)
+        if not self.task.obs_dim:
+            return self.bodies.observation()
+        return np.concatenate((self.bodies.observation_rows(), self.task.observation(self.bodies)), axis=1)
 
     def close(self) -> None:
         self.bodies.close()

@@ -153,8 +153,12 @@ class MujocoTaskVectorEnv(VectorEnv):
         reward, cost = np.zeros(n), np.zeros(n)
         terminated, truncated = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
         extras = {k: np.zeros(n, dtype=np.int64) for k in self.task.extra_keys}
-        if len(reset) < n:
+        obs = None
+        if not len(reset):  # every row steps: the observation comes with the step
+            result, obs = self.core.step_observe(a, live)
+        elif len(reset) < n:
             result = self.core.step(a[live], live)
+        if len(reset) < n:
             reward[live], cost[live], terminated[live] = result.reward, result.cost, result.terminated
             for k, v in result.extras.items():
                 extras[k][live] = v
@@ -165,7 +169,9 @@ class MujocoTaskVectorEnv(VectorEnv):
         if len(reset):
             self._reset_rows(reset)
         self._autoreset = terminated | truncated
-        return self.core.observation(), reward, terminated, truncated, self._info(cost, extras)
+        if obs is None:
+            obs = self.core.observation()
+        return obs, reward, terminated, truncated, self._info(cost, extras)
 
     def _info(self, cost: np.ndarray, extras: dict[str, np.ndarray]) -> dict[str, Any]:
         info: dict[str, Any] = {
