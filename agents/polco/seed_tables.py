@@ -72,6 +72,8 @@ def seed_table(found: Mapping[str, Mapping[str, Any]], agents: Mapping[str, Sequ
             lines.append(f"| {agent} | {seed} (`{name}`) | {s['overall']['J_R']['mean']:.2f} | "
                          f"{s['overall']['Delta_C']['mean']:.1f} | {' | '.join(types)} | "
                          f"{s['overall']['violation_rate']['mean']:.2f} |")
+        if len(names) < 2:
+            continue  # one seed: its row is the whole story
         agg = over_seeds([found[n] for n in names])
         keys = ("J_R", "Delta_C", *(f"{t} Delta_C" for t in TYPES))
         cells = [_spread(agg.get(k), 2 if k == "J_R" else 1) for k in keys]

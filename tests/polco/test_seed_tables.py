@@ -38,6 +38,7 @@ def test_seed_table_lists_every_seed_then_the_spread():
     table = seed_table(FOUND, {"A": ["a-s0", "a-s1"]}).splitlines()
     assert table[2].startswith("| A | 0 (`a-s0`) | 2.00 | 10.0 | 1.0 | 20.0 | - | 0.25 |")
     assert table[4].startswith("| **A** | **mean ± sd over 2** | 3.00 ± 1.41 | 20.0 ± 14.1 | 2.0 ± 1.4 | 30.0 ± 14.1 |")
+    assert len(seed_table(FOUND, {"lazy": ["lazy"]}).splitlines()) == 3  # one seed: no spread row
     with pytest.raises(ValueError, match="no complete run of a-s2; found: a-s0, a-s1, lazy"):
         seed_table(FOUND, {"A": ["a-s0", "a-s2"]})
 
