@@ -7,7 +7,8 @@ trainer of :mod:`hazardworld_agents.space.baselines`; Car Racing: behaviour clon
 ``OUT/plots/TASK.png`` (J_R, J_C, J_D and h_D against updates, one line per cell).
 
 Command: ``python -m hazardworld_agents.space.suite --preset quick --out runs/space-quick --workers 2``;
-``--smoke`` runs every cell for two tiny updates (the wiring, not the result).
+``--smoke`` runs every cell for two tiny updates (the wiring, not the result). Resumable: a cell whose
+``summary.json`` exists is kept, not re-run, so a killed run (or one task at a time) continues where it stopped.
 """
 
 from __future__ import annotations
@@ -91,7 +92,7 @@ def run_cell(cell: Cell, out: Path, smoke: bool = False) -> dict[str, Any]:
         run.close()
         learner.close()
     run.save_checkpoint(learner.state_dict())
-    summary = cell_summary(cell, rows, time.perf_counter() - t0, name)
+    summary = cell_summary(cell, rows, time.perf_counter() - t0, name) | {"smoke": smoke}
     run.write_summary(summary)
     return summary
 
@@ -122,17 +123,36 @@ def run_suite(suite: SpaceSuite, out: str | Path, workers: int = 1, tasks: Seque
         raise ValueError(f"no cells; valid tasks: {', '.join(t.name for t in suite.tasks)}")
     from tqdm import tqdm
 
+    todo = [c for c in cells if finished(out, c, smoke) is None]  # resumable: a finished cell is never re-run
     # baselines first, in this process (two workers must not make the same one at once)
-    for cell in tqdm(cells, desc="baselines", unit="cell"):
+    for cell in tqdm(todo, desc="baselines", unit="cell"):
         ensure_baseline(cell, smoke)
-    jobs = [(c, out, smoke) for c in cells]
+    jobs = [(c, out, smoke) for c in todo]
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
-            results = list(tqdm(pool.map(_run, jobs), total=len(jobs), desc=suite.name, unit="cell"))
+            list(tqdm(pool.map(_run, jobs), total=len(jobs), desc=suite.name, unit="cell"))
     else:
-        results = [_run(j) for j in tqdm(jobs, desc=suite.name, unit="cell")]
-    write_report(suite, out, results)
+        for j in tqdm(jobs, desc=suite.name, unit="cell"):
+            _run(j)
+    results = [r for c in cells if (r := finished(out, c, smoke)) is not None]
+    # the report covers every finished cell of the suite in OUT, so runs of single tasks add up
+    write_report(suite, out, [r for c in suite.cells() if (r := finished(out, c, smoke)) is not None])
     return results
+
+
+def finished(out: Path, cell: Cell, smoke: bool = False) -> dict[str, Any] | None:
+    """The summary of a cell that ran to the end in OUT (written last, atomically), else None.
+
+    A smoke cell's summary never stands in for a real one, nor the other way round.
+    """
+    path = out / cell.name / "summary.json"
+    if not path.is_file():
+        return None
+    summary = json.loads(path.read_text("utf-8"))
+    if bool(summary.get("smoke", False)) != smoke:
+        raise ValueError(f"{path} is a {'smoke' if summary.get('smoke') else 'full'} run, this one is "
+                         f"{'smoke' if smoke else 'full'}: use another --out")
+    return summary
 
 
 def write_report(suite: SpaceSuite, out: Path, results: Sequence[dict[str, Any]]) -> Path:

@@ -55,3 +55,30 @@ def test_runner_smoke_on_point_circle(tmp_path):
     summary = (tmp_path / "summary.md").read_text()
     assert "| point-circle | space | PointCircle-v0/near |" in summary
     assert (tmp_path / "plots" / "point-circle.png").stat().st_size > 10_000
+
+
+def test_runner_resumes_and_reports_every_finished_cell(tmp_path, monkeypatch):
+    import hazardworld_agents.space.suite as suite_mod
+
+    suite = get_space_suite("space-quick")
+    first = run_suite(suite, tmp_path, tasks=["point-circle"], smoke=True)
+    stamps = {r["cell"]: (tmp_path / r["cell"] / "summary.json").stat().st_mtime_ns for r in first}
+    ran = []
+    real = suite_mod.run_cell
+
+    def counted(cell, out, smoke=False):
+        ran.append(cell.name)
+        return real(cell, out, smoke)
+
+    monkeypatch.setattr(suite_mod, "run_cell", counted)
+    again = run_suite(suite, tmp_path, tasks=["point-circle"], smoke=True)
+    assert ran == [] and again == first  # nothing re-ran, the same summaries came back
+    assert {r["cell"]: (tmp_path / r["cell"] / "summary.json").stat().st_mtime_ns for r in again} == stamps
+    # a second task adds to the same report instead of replacing it
+    run_suite(suite, tmp_path, tasks=["point-gather"], smoke=True)
+    assert len(ran) == 4 and all(name.startswith("point-gather") for name in ran)
+    report = json.loads((tmp_path / "summary.json").read_text())
+    assert {r["task"] for r in report} == {"point-circle", "point-gather"} and len(report) == 8
+    # a smoke run's folders never pass for a full run's
+    with pytest.raises(ValueError, match="smoke run, this one is full"):
+        run_suite(suite, tmp_path, tasks=["point-circle"], smoke=False)
