@@ -50,6 +50,10 @@ AGENTS: tuple[str, ...] = ("polco", "cf-pcpo", "cf-trpo", "cf-ppo-lag", "ppo-lag
 PPO_AGENTS = ("cf-ppo-lag", "ppo-lag-blind")
 # the preset keys PPO does not take (it has a clipped surrogate, not a trust region)
 TRUST_REGION_KEYS = ("delta", "fvp_subsample")
+# CF-PPO-Lagrangian backpropagates the CNN and the text LSTM through every minibatch: with PPO's default
+# 10 epochs of 1,024 a standard run took about 32 min, over the 20-minute budget. 4 epochs of 2,048 (the
+# epoch count CleanRL uses for PPO on pixel observations) does a fifth of the passes.
+CF_PPO_KWARGS: dict[str, int] = {"epochs": 4, "batch_size": 2048}
 CHECKPOINT_EVERY = 10  # updates
 TRAIN_ENV = "HazardWorld/Grid-v0"
 EPISODE_STEPS = 200  # the grid's step limit: a run meets at least updates * steps / 200 episodes
@@ -136,6 +140,8 @@ def build_agent(
         algo_cls, config = TRPO, TRPOConfig.from_dict(kwargs)
     elif cfg.agent in PPO_AGENTS:
         ppo_kwargs = {k: v for k, v in kwargs.items() if k not in TRUST_REGION_KEYS}
+        if cfg.agent == "cf-ppo-lag":
+            ppo_kwargs.update(CF_PPO_KWARGS)
         algo_cls, config = PPOLag, PPOLagConfig.from_dict(ppo_kwargs)
     else:
         algo_cls, config = PCPO, PCPOConfig.from_dict(kwargs)
@@ -166,6 +172,7 @@ def train(
     episodes = preset.updates * preset.steps_per_update / EPISODE_STEPS
     algo, env = build_agent(cfg, preset=preset, vocab=vocab, preparse=episodes >= len(corpus_texts("train")))
     config = {"agent": asdict(cfg), "preset": preset.to_dict(), "env": TRAIN_ENV, "algorithm": algo.name,
+              "algorithm_config": algo.config.to_dict(),
               "vocab": list(vocab) if vocab else None, "parameters": count_parameters(algo.actor)}
     write_text_atomic(run_dir / "config.json", json.dumps(config, indent=2))
     start = time.time()

@@ -56,3 +56,14 @@ def test_cli_lists_every_grid_agent():
     from hazardworld_agents.polco.train import AGENTS
 
     assert POLCO_AGENTS == AGENTS
+
+
+@pytest.mark.parametrize(("agent", "passes"), [("cf-ppo-lag", (4, 2048)), ("ppo-lag-blind", (10, 1024))])
+def test_ppo_lagrangian_minibatch_passes_are_recorded(agent, passes, tmp_path):
+    """CF-PPO-Lagrangian runs 4 epochs of 2,048 (its 20-minute budget); the text-blind one keeps PPO's defaults;
+    config.json records the algorithm's own settings."""
+    import json
+
+    train(AgentConfig(agent=agent, preset="smoke"), tmp_path, progress=False)
+    algo = json.loads((tmp_path / "config.json").read_text())["algorithm_config"]
+    assert (algo["epochs"], algo["batch_size"]) == passes
