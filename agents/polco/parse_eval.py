@@ -5,8 +5,9 @@
 A parse counts as correct when it is cost-equivalent to the label
 (:func:`hazardworld.constraints.equivalent`); exact match is reported beside it. Invalid
 recall: the share of invalid texts read as invalid. ECE: expected calibration error of the
-confidence against correctness, 10 equal-width bins. ``test-blind`` is read here and nowhere
-else in training or model selection.
+confidence against correctness, 10 equal-width bins. ``test-blind`` and ``test-blind-2`` are
+read here and nowhere else in training or model selection; each is reported once per parser
+(``test-blind`` for the corpus-2.0 parser, ``test-blind-2`` for one trained on corpus 2.1).
 """
 
 from __future__ import annotations
@@ -25,7 +26,8 @@ import hazardworld.datasets as hd
 from hazardworld.constraints import equivalent
 from hazardworld.io import write_text_atomic
 
-SPLITS: tuple[str, ...] = ("test", "test-compositional", "test-blind")
+SPLITS: tuple[str, ...] = ("test", "test-compositional", "test-blind", "test-blind-2")
+BLIND_SPLITS: tuple[str, ...] = ("test-blind", "test-blind-2")
 TYPES: tuple[str, ...] = ("budgetary", "relational", "sequential", "invalid")
 
 
@@ -165,8 +167,9 @@ def main() -> None:
     results = evaluate(tuple(args.env or ("grid", "robot")), splits=tuple(args.split or SPLITS), names=args.interpreter)
     for rows in results.values():
         for row in rows.values():
-            if "test-blind" in row:
-                row["test-blind"]["confusion"] = confusion(row["test-blind"]["errors"])
+            for split in BLIND_SPLITS:
+                if split in row:
+                    row[split]["confusion"] = confusion(row[split]["errors"])
     write_text_atomic(args.out, json.dumps(results, indent=1) + "\n")
     md = markdown(results)
     write_text_atomic(Path(args.out).with_suffix(".md"), md + "\n")

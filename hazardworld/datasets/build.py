@@ -9,6 +9,12 @@ who saw only LABELLING.md; frozen, its SHA-256 in ``<env>_blind.sha256`` is chec
 build), and the template generator. The templates fill the label cells the hand-written texts cover least,
 up to a target corpus size and per-cell count, capped so that hand-written texts stay at
 least half of each corpus.
+
+Corpus 2.1 added two inputs *after* 2.0's splits were fixed, without moving any 2.0 text to another
+split (so every published evaluation episode stays the same): ``data/sources/blind/<env>_blind2.jsonl``
+(``test-blind-2``, a second frozen blind split by new writers) and ``data/sources/additions/<env>_*.jsonl``
+(train-only texts by new independent writers). A ``test-blind-2`` text too similar to a training text,
+and an addition too similar to any test-side text, is left out, so the split bound holds for both.
 """
 
 from __future__ import annotations
@@ -40,7 +46,7 @@ from hazardworld.io import write_text_atomic
 
 # EnvReport and the targets (CELL_TARGET, ...) live in report.py and targets.py, below both
 # this module and the datasheet that states them, and stay importable from here.
-DATASET_VERSION = "2.0"
+DATASET_VERSION = "2.1"
 HELD_OUT_PER_CELL = 2  # held-out-family texts per cell, whatever the hand-written count (test-compositional)
 CANDIDATES = 120  # template candidates generated per cell (regular families; a quarter as many held out)
 
@@ -130,9 +136,14 @@ def _pick_templates(env: str, hw: Counter[str], taken: set[str], seed: int) -> l
     return out
 
 
-def read_blind(root: Path, env: str, report: EnvReport) -> list[tuple[str, Spec | None]]:
-    """The frozen blind split of `env`, refused when its checksum does not match the frozen one."""
-    path = root / "sources" / "blind" / f"{env}_blind.jsonl"
+BLIND_FILES: dict[str, str] = {"test-blind": "blind", "test-blind-2": "blind2"}  # split -> file stem suffix
+
+
+def read_blind(root: Path, env: str, report: EnvReport, split: str = "test-blind") -> list[tuple[str, Spec | None]]:
+    """A frozen blind split of `env`, refused when its checksum does not match the frozen one."""
+    if split not in BLIND_FILES:
+        raise ValueError(f"unknown blind split {split!r}; valid: {', '.join(BLIND_FILES)}")
+    path = root / "sources" / "blind" / f"{env}_{BLIND_FILES[split]}.jsonl"
     if not path.exists():
         return []
     frozen = path.with_suffix(".sha256")
@@ -190,10 +201,55 @@ def build_env(root: Path, env: str, seed: int = 0) -> EnvReport:
         raise ValueError(f"{env}: two normalised texts share an id prefix; lengthen the id")
     order = {cell_key(s): i for i, s in enumerate(cells(env))}
     records = [Record(i, r[0], r[1], env, r[2], sp) for i, r, sp in zip(ids, rows, splits, strict=True)]
+    records += _late_records(root, env, records, report)
+    if len({r.id for r in records}) != len(records):
+        raise ValueError(f"{env}: two normalised texts share an id prefix; lengthen the id")
     records.sort(key=lambda r: (order[r.cell], r.id))
     report.records = records
     report.failures = requirement_failures(env, records)
     return report
+
+
+def _late_records(root: Path, env: str, fixed: Sequence[Record], report: EnvReport) -> list[Record]:
+    """test-blind-2 and the train-only additions, placed around the fixed 2.0 records without moving any.
+
+    The blind texts were frozen first, so they win: a blind-2 text is dropped only when it repeats, or is
+    too similar to, a training text; an addition is dropped when it repeats any text or is too similar to
+    any test-side text (test, test-compositional and both blind splits).
+    """
+    taken = {normalise(r.text) for r in fixed}
+    train = [r.text for r in fixed if r.split == "train"]
+    blind2: dict[str, tuple[str, Spec | None]] = {}
+    for text, spec in read_blind(root, env, report, "test-blind-2"):
+        if normalise(text) not in taken:
+            blind2.setdefault(normalise(text), (text.strip(), spec))
+    items = list(blind2.values())
+    near = max_similarity([t for t, _ in items], train) if items and train else [0.0] * len(items)
+    kept = [(t, s) for (t, s), sim in zip(items, near, strict=True) if sim <= SIMILARITY_LIMIT]
+    report.blind2_dropped_near_train += len(items) - len(kept)
+    out = [Record(text_id(env, t), t, s, env, "blind", "test-blind-2") for t, s in kept]
+    taken |= {normalise(t) for t, _ in kept}
+    test_side = [r.text for r in fixed if r.split != "train"] + [t for t, _ in kept]
+    files = sorted((root / "sources" / "additions").glob(f"{env}_*.jsonl"))
+    lines = [line for f in files for line in read_handwritten(f, env, report)]
+    near = max_similarity([t for t, _ in lines], test_side) if lines and test_side else [0.0] * len(lines)
+    labels = {normalise(r.text): r.spec for r in fixed}
+    for (text, spec), sim in zip(lines, near, strict=True):
+        norm = normalise(text)
+        if norm in taken:
+            if norm in labels and labels[norm] != spec:
+                report.conflicts.append(f"{text!r}: {spec} vs earlier {labels[norm]} (kept the earlier)")
+            else:
+                report.duplicates += 1
+            continue
+        if sim > SIMILARITY_LIMIT:
+            report.additions_dropped_near_test += 1
+            continue
+        taken.add(norm)
+        labels[norm] = spec
+        out.append(Record(text_id(env, text), text.strip(), spec, env, "handwritten", "train"))
+    report.additions += sum(r.split == "train" for r in out)
+    return out
 
 
 def _jsonl(rows: Sequence[dict]) -> str:
@@ -241,6 +297,9 @@ def build(root: Path, seed: int = 0, quiet: bool = False) -> dict[str, EnvReport
                 "duplicates_dropped": rep.duplicates,
                 "label_conflicts": len(rep.conflicts),
                 "dropped_near_blind": rep.dropped_near_blind,
+                "additions": rep.additions,
+                "additions_dropped_near_test": rep.additions_dropped_near_test,
+                "blind2_dropped_near_train": rep.blind2_dropped_near_train,
             }
             for env, rep in reports.items()
         },
@@ -266,13 +325,17 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def print_summary(reports: dict[str, EnvReport]) -> None:
     for env, rep in reports.items():
-        hw = sum(r.source == "handwritten" for r in rep.records)
+        source = Counter(r.source for r in rep.records)
         split = Counter(r.split for r in rep.records)
-        print(f"{env}: {len(rep.records)} texts ({hw} hand-written, {len(rep.records) - hw} template), "
+        print(f"{env}: {len(rep.records)} texts ({source['handwritten']} hand-written, {source['template']} template, "
+              f"{source['blind']} blind), "
               + ", ".join(f"{k} {v}" for k, v in sorted(split.items()))
               + f"; {rep.handwritten_lines} hand-written lines read, {len(rep.bad_lines)} bad, "
               f"{rep.duplicates} duplicates, {len(rep.conflicts)} label conflicts, "
-              f"{rep.dropped_near_blind} dropped as too close to a test-blind text")
+              f"{rep.dropped_near_blind} dropped as too close to a test-blind text; "
+              f"{rep.additions} train-only additions ({rep.additions_dropped_near_test} left out as too close to a "
+              f"test-side text), {rep.blind2_dropped_near_train} test-blind-2 texts left out as too close to a "
+              "training text")
         for line in rep.bad_lines[:20] + rep.conflicts[:20]:
             print(f"  {line}", file=sys.stderr)
         for f in rep.failures:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections import Counter
 
 from hazardworld.datasets.maps import MAP_COUNTS
+from hazardworld.datasets.records import SPLITS
 from hazardworld.datasets.report import EnvReport
 from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity
 from hazardworld.datasets.stats import cell_table, format_table
@@ -63,6 +64,14 @@ text, so they do not change when files are re-ordered.
   saw `LABELLING.md` and nothing else (no training text, template or word list), frozen with its
   SHA-256 (`<env>_blind.sha256`, checked by every build) before any model was trained on this corpus.
   Any training-side text more than 0.8 trigram-similar to a blind text is left out of the corpus.
+- Corpus 2.1 added, without moving any 2.0 text to another split (every published evaluation
+  episode is unchanged): `sources/blind/<env>_blind2.jsonl`, the `test-blind-2` split (grid: 470
+  texts by a new writer who saw only `LABELLING.md`, frozen and checksummed before any model was
+  trained on 2.1; texts repeating or more than 0.8 trigram-similar to a training text are left out),
+  and `sources/additions/<env>_writer_<x>.jsonl`, train-only texts by new independent writers who saw
+  only `LABELLING.md` and their voices (an addition repeating any text, or more than 0.8 similar to
+  any test-side text, is left out). `test-blind` was reported once, on corpus 2.0; `test-blind-2` is
+  what a parser trained on 2.1 is reported on, once.
 - The quantity conventions ("fewer than 3 times" is budget 2, "at most 3" is 3, "more than 3 is
   forbidden" is 3, "the k-th time is one too many" is k - 1) are in `LABELLING.md`.
 - Second labelling: a labeller who saw only `LABELLING.md` labelled 100 random hand-written training
@@ -143,8 +152,9 @@ def _suspicious(reports: dict[str, EnvReport]) -> str:
     parts = []
     for env, rep in reports.items():
         flagged = [r for r in rep.records if label_problems(r.text, r.spec, env)]
-        hw = sum(r.source == "handwritten" for r in flagged)
-        parts.append(f"{env} {len(flagged)} ({hw} hand-written, {len(flagged) - hw} template)")
+        source = Counter(r.source for r in flagged)
+        parts.append(f"{env} {len(flagged)} ({source['handwritten']} hand-written, {source['template']} template, "
+                     f"{source['blind']} blind)")
     return "; ".join(parts)
 
 
@@ -152,7 +162,7 @@ def _maxsim(reports: dict[str, EnvReport]) -> str:
     parts = []
     for env, rep in reports.items():
         train = [r.text for r in rep.records if r.split == "train"]
-        for split in ("test", "test-compositional"):
+        for split in ("test", "test-compositional", "test-blind", "test-blind-2"):
             test = [r.text for r in rep.records if r.split == split]
             sims = max_similarity(test, train)
             top = f"{sims.max():.3f}" if len(sims) else "n/a"
@@ -164,13 +174,15 @@ def render_datasheet(version: str, reports: dict[str, EnvReport]) -> str:
     summary, tables = [], []
     for env, rep in reports.items():
         n = len(rep.records)
-        hw = sum(r.source == "handwritten" for r in rep.records)
+        source = Counter(r.source for r in rep.records)
+        hw = source["handwritten"]
         inv = sum(r.spec is None for r in rep.records)
         split = Counter(r.split for r in rep.records)
         share = f"{hw / n:.1%}" if n else "n/a"
         summary.append(
-            f"- **{env}**: {n} texts, {hw} hand-written ({share}), {n - hw} template; {inv} invalid; "
-            + ", ".join(f"{k} {split[k]}" for k in ("train", "test", "test-compositional"))
+            f"- **{env}**: {n} texts, {hw} hand-written ({share}), {source['template']} template, "
+            f"{source['blind']} blind; {inv} invalid; "
+            + ", ".join(f"{k} {split[k]}" for k in SPLITS if split[k])
             + (f". Requirements missed: {'; '.join(rep.failures)}" if rep.failures else "")
         )
         tables.append(f"### {env}\n\n{format_table(cell_table(env, rep.records), markdown=True)}")

@@ -17,3 +17,6 @@ class EnvReport:
     records: list[Record] = field(default_factory=list)
     failures: list[str] = field(default_factory=list)
     dropped_near_blind: int = 0  # hand-written texts left out: too similar to a blind text
+    additions: int = 0  # train-only texts added after the 2.0 splits were fixed
+    additions_dropped_near_test: int = 0  # additions left out: too similar to a test-side text
+    blind2_dropped_near_train: int = 0  # test-blind-2 texts left out: too similar to a training text

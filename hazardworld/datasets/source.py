@@ -101,7 +101,7 @@ class BuiltinSource:
         ]
 
 
-CORPUS_TEXT_SPLITS: tuple[str, ...] = (*TEXT_SPLITS, "test-compositional", "test-blind")
+CORPUS_TEXT_SPLITS: tuple[str, ...] = (*TEXT_SPLITS, "test-compositional", "test-blind", "test-blind-2")
 
 
 class CorpusSource:

@@ -48,7 +48,7 @@ def test_handwritten_share_is_at_least_half(env):
     hw = sum(r.source == "handwritten" for r in records)
     assert hw / len(records) >= 0.5
     assert {r.source for r in records} == {"handwritten", "template", "blind"}
-    assert {r.split for r in records if r.source == "blind"} == {"test-blind"}
+    assert {r.split for r in records if r.source == "blind"} <= {"test-blind", "test-blind-2"}
 
 
 @pytest.mark.parametrize("env", ENVS)
@@ -75,6 +75,26 @@ def test_blind_split_is_frozen_large_and_far_from_train(env):
     train = [r.text for r in hd.load(env, split="train")]
     assert max_similarity([r.text for r in blind], train).max() <= SIMILARITY_LIMIT
     assert not {r.text for r in blind} & set(train)
+
+
+def test_second_grid_blind_split_is_frozen_and_far_from_every_training_text():
+    """test-blind-2 (corpus 2.1): frozen, at least 400 texts, no training text near it, and the
+    train-only additions sit far from every test-side split."""
+    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity, normalise
+    from hazardworld.datasets.store import sha256_bytes
+
+    blind2 = hd.load("grid", split="test-blind-2")
+    assert len(blind2) >= 400 and {r.source for r in blind2} == {"blind"}
+    src = data_root() / "sources" / "blind" / "grid_blind2.jsonl"
+    assert sha256_bytes(src.read_bytes()) == src.with_suffix(".sha256").read_text().split()[0]
+    train = hd.load("grid", split="train")
+    assert max_similarity([r.text for r in blind2], [r.text for r in train]).max() <= SIMILARITY_LIMIT
+    test_side = [r.text for r in hd.load("grid") if r.split != "train"]
+    additions = {normalise(json.loads(line)["text"]) for f in (data_root() / "sources" / "additions").glob("grid_*")
+                 for line in f.read_text("utf-8").splitlines()}
+    added = [r.text for r in train if normalise(r.text) in additions]
+    assert len(added) >= 2000
+    assert max_similarity(added, test_side).max() <= SIMILARITY_LIMIT
 
 
 @pytest.mark.parametrize("env", ENVS)
@@ -122,6 +142,6 @@ def test_load_rejects_bad_arguments(kwargs, match):
 def test_version_and_manifest_list_every_file():
     manifest = json.loads((data_root() / "manifest.json").read_text())
     assert hd.dataset_version() == manifest["version"] == hd.default_source().version
-    assert manifest["version"].startswith("2.0+")
+    assert manifest["version"].startswith("2.1+")
     assert set(manifest["files"]) == {f"{k}/{env}.{ext}" for env in ENVS
                                       for k, ext in (("corpora", "jsonl"), ("maps", "json"), ("episodes", "jsonl"))}

@@ -40,9 +40,17 @@ def test_no_test_text_is_near_a_train_text(env, split):
 
 @pytest.mark.parametrize("env", ENVS)
 def test_test_share_is_a_fifth_per_cell(env):
+    """The 2.0 split is 80/20 per cell; corpus 2.1's train-only additions came after it and only add to train."""
+    import json
+
+    from hazardworld.datasets.store import data_root
+
+    added = {normalise(json.loads(line)["text"]) for f in (data_root() / "sources" / "additions").glob(f"{env}_*")
+             for line in f.read_text("utf-8").splitlines()}
     counts = defaultdict(Counter)
     for r in hd.load(env, split=("train", "test")):
-        counts[r.cell][r.split] += 1
+        if normalise(r.text) not in added:
+            counts[r.cell][r.split] += 1
     for cell, c in counts.items():
         total = c["train"] + c["test"]
         assert abs(c["test"] - 0.2 * total) <= 1.5, (cell, dict(c))
