@@ -77,7 +77,9 @@ text, so they do not change when files are re-ordered.
 - Second labelling: a labeller who saw only `LABELLING.md` labelled 100 random hand-written training
   texts per corpus without seeing their labels (`agreement/`): grid 100/100 identical; robot 99/100
   identical and 100/100 cost-equivalent (the one difference is "one brush allowed", labelled
-  sequential after gremlins>gremlins and budget 1: the same cost).
+  sequential after gremlins>gremlins and budget 1: the same cost). For corpus 2.1, a new labeller
+  who saw only `LABELLING.md` labelled 200 random train-only additions without their labels
+  (`agreement/grid_additions_*.jsonl`): 199/200 identical, 200/200 cost-equivalent.
 
 ## Label schema
 `spec` is the environment's JSON spec (validated by `hazardworld.constraints.specs.spec_from_json`)
