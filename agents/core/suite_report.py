@@ -117,6 +117,28 @@ def plot_curves(curves: Curves, suite: str, path: str | Path, spec: ReportSpec) 
     plt.close(fig)
 
 
+def late_mean(rows: list[dict[str, Any]], task: str, key: str, frac: float = 0.25) -> tuple[float, float, int]:
+    """(mean over seeds, sd over seeds, seeds) of each cell's mean `key` over its last `frac` of training steps.
+
+    The research compares the training policy's curves; one cell's last quarter smooths its batch-to-batch
+    noise, and the spread over seeds says how much a single seed could mislead.
+    """
+    if not 0.0 < frac <= 1.0:
+        raise ValueError(f"frac must be in (0, 1], got {frac!r}")
+    by_seed: dict[int, list[tuple[int, float]]] = defaultdict(list)
+    for r in rows:
+        if r["group"] == task and r.get(key) is not None:
+            by_seed[int(r["seed"])].append((int(r["steps"]), float(r[key])))
+    per_seed = []
+    for points in by_seed.values():
+        last = max(s for s, _ in points)
+        per_seed.append(float(np.mean([v for s, v in points if s >= (1.0 - frac) * last])))
+    if not per_seed:
+        return float("nan"), float("nan"), 0
+    spread = float(np.std(per_seed, ddof=1)) if len(per_seed) > 1 else float("nan")  # one seed: no spread
+    return float(np.mean(per_seed)), spread, len(per_seed)
+
+
 def fmt(v: float | None) -> str:
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.3g}"
 
@@ -126,11 +148,55 @@ def ratio(num: float, den: float) -> float:
     return num / den if den != 0 else float("nan")
 
 
-def table(figures: Figures, suite: str, spec: ReportSpec, claim: str) -> str:
+def positive_ratio(num: float, den: float) -> float:
+    """num / den when both are positive, else nan: a ratio of rewards of mixed or negative sign says nothing."""
+    return num / den if num > 0 and den > 0 else float("nan")
+
+
+def training_table(curves: Curves, spec: ReportSpec) -> list[str]:
+    """Markdown lines: per task and algorithm, the training policy's last quarter (mean ± sd over seeds)."""
+    lines = ["Training episodes, last quarter of each cell's training (mean ± sd over seeds): discounted reward "
+             f"(gamma {spec.gamma:g}) and undiscounted episode cost, beside h; and the cumulative training cost.", "",
+             "| task | algorithm | seeds | discounted J_R | J_C | h | cumulative training cost |",
+             "|---|---|---|---|---|---|---|"]
+    for task, h in spec.cost_limits.items():
+        for algo in [a for a in spec.labels if a in curves]:
+            r, rsd, n = late_mean(curves[algo], task, "J_R_disc")
+            if n == 0:
+                continue
+            c, csd, _ = late_mean(curves[algo], task, "J_C")
+            cum, cumsd, _ = late_mean(curves[algo], task, "cumulative_cost", frac=1e-9)
+            lines.append(f"| {task} | {spec.labels[algo]} | {n} | {fmt(r)} ± {fmt(rsd)} | {fmt(c)} ± {fmt(csd)} | "
+                         f"{h:g} | {fmt(cum)} ± {fmt(cumsd)} |")
+    return lines
+
+
+def claim_table(curves: Curves, spec: ReportSpec, claim: str) -> list[str]:
+    """Markdown lines: PCPO (KL) against CPO per task, from the training curves, the research's comparison."""
+    lines = [f"PCPO (KL) against CPO per task, from the training curves; {claim}. Cost: cumulative training cost "
+             "CPO / PCPO (above 1: PCPO violated less). Reward: last-quarter discounted training reward PCPO / CPO "
+             "(shown only when both are positive) and the difference PCPO - CPO.", "",
+             "| task | training cost CPO / PCPO | J_R PCPO / CPO | J_R PCPO - CPO | last-quarter J_C PCPO, CPO (h) |",
+             "|---|---|---|---|---|"]
+    p_rows, c_rows = curves.get("pcpo"), curves.get("cpo")
+    if not p_rows or not c_rows:
+        return []
+    for task, h in spec.cost_limits.items():
+        (pc, _, n1), (cc, _, n2) = (late_mean(x, task, "cumulative_cost", 1e-9) for x in (p_rows, c_rows))
+        if n1 == 0 or n2 == 0:
+            continue
+        (pr, _, _), (cr, _, _) = (late_mean(x, task, "J_R_disc") for x in (p_rows, c_rows))
+        (pj, _, _), (cj, _, _) = (late_mean(x, task, "J_C") for x in (p_rows, c_rows))
+        lines.append(f"| {task} | {fmt(ratio(cc, pc))} | {fmt(positive_ratio(pr, cr))} | {fmt(pr - cr)} | "
+                     f"{fmt(pj)}, {fmt(cj)} ({h:g}) |")
+    return lines
+
+
+def table(figures: Figures, suite: str, spec: ReportSpec, claim: str, curves: Curves | None = None) -> str:
     """Markdown: the evaluation and training figures per task and algorithm, then PCPO (KL) against CPO.
 
     The ratios: cumulative training cost CPO / PCPO and evaluation reward PCPO / CPO (`claim` says what
-    the research reports for them).
+    the research reports for them); with `curves`, the same comparison from the training curves too.
     """
     lines = [f"Evaluation episodes after learning (mean over seeds of each cell's mean) and training cost; {suite}.",
              "",
@@ -148,7 +214,9 @@ def table(figures: Figures, suite: str, spec: ReportSpec, claim: str) -> str:
         p, c = figures.get("pcpo", {}).get(task), figures.get("cpo", {}).get(task)
         if p and c:
             lines.append(f"| {task} | {fmt(ratio(c['training_cost'], p['training_cost']))} | "
-                         f"{fmt(ratio(p['J_R'], c['J_R']))} |")
+                         f"{fmt(positive_ratio(p['J_R'], c['J_R']))} |")
+    if curves:
+        lines += ["", *training_table(curves, spec), "", *claim_table(curves, spec, claim)]
     return "\n".join(lines) + "\n"
 
 
@@ -161,6 +229,6 @@ def write_report(db: str | Path, suite: str, out: str | Path, spec: ReportSpec, 
         raise ValueError(f"no runs of {suite!r} in {db}; score first")
     out = Path(out)
     plot_curves(curves, suite, out / f"curves_{suite}.png", spec)
-    text = table(figures, suite, spec, claim)
+    text = table(figures, suite, spec, claim, curves)
     write_text_atomic(out / f"table_{suite}.md", text)
     return text
