@@ -106,7 +106,11 @@ class TrafficEnv(gymnasium.Env):
         if self.runner is None or self._last is None:
             raise gymnasium.error.ResetNeeded("call reset() before step()")
         act = self._check_action(action)
-        out = self._guarded(lambda r: r.step(act))
+        try:  # _guarded inlined: this runs every step
+            out = self.runner.step(act)
+        except BaseException:
+            self.close()
+            raise
         self.steps += 1
         self._last = out
         truncated = self.steps >= self.horizon

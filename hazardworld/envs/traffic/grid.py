@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import operator
+import struct
 from dataclasses import dataclass
 from typing import Any
 
@@ -146,6 +147,8 @@ class GridTask(Task):
         self.lane_length: list[float] = []
         self.edge_length: list[float] = []
         self._lane_shapes: list[tuple[np.ndarray, float]] | None = None
+        self._horizon_s = self.horizon * self.step_length
+        self._pack = struct.Struct(f"{OBS_DIM}f").pack
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -201,6 +204,11 @@ class GridTask(Task):
              DENSITY.start + e, MEAN_SPEED.start + e, VEHICLE_LENGTH / self.edge_length[e])
             for k, (lane, e) in enumerate(zip(self.approach_lanes, self.approach_edge_index, strict=True))
         ]
+        self._fast_plan = [
+            (lane, slot, slot + 1, slot + _K, slot + 1 + _K, slot + 2 * _K, slot + 1 + 2 * _K, length, number, dens,
+             mean, scale)
+            for lane, slot, length, number, dens, mean, scale in self._approach_plan
+        ]
         self._exit_plan = [
             (lane, DENSITY.start + e, MEAN_SPEED.start + e, VEHICLE_LENGTH / self.edge_length[e])
             for lane, e in zip(self.exit_lanes, self.exit_edge_index, strict=True)
@@ -223,10 +231,12 @@ class GridTask(Task):
         self._bind(api)
         self._reset_state()
         self._set_lights(api, range(len(LIGHTS)))
-        obs, reward, info = self._measure()
-        return StepOut(obs, 0.0, 0.0, self._info(info, 0.0, [0.0] * len(LIGHTS)))
+        out = self._out(0.0, [0.0] * len(LIGHTS))
+        out.reward = 0.0
+        return out
 
     def step(self, api: Any, action: list[float]) -> StepOut:
+        # The hot path (beside a ~40-80 us SUMO step): see grid_reference.py for the plain version it must equal.
         cfg, dt = self.config, self.step_length
         yellow, direction, elapsed, since = self.yellow, self.direction, self.yellow_elapsed, self.since_change
         changed = []
@@ -251,51 +261,77 @@ class GridTask(Task):
             since[i] += dt
             if yellow[i]:
                 elapsed[i] += dt
-            # red: the light's phase (direction xor yellow) gives green to the other axis
-            phase = direction[i] ^ yellow[i]
+            # red where the phase (direction xor yellow) gives green to the other axis: _RED_PHASE unrolled;
+            # the approaches not red are 0, so the longest run is the longer of the two red ones
             runs = self.red_run[i]
-            for a in range(4):
-                runs[a] = runs[a] + dt if phase == _RED_PHASE[a] else 0.0
-            light_costs.append(1.0 if max(runs) > limit else 0.0)
+            if direction[i] ^ yellow[i]:
+                runs[0] += dt
+                runs[2] += dt
+                runs[1] = runs[3] = 0.0
+                worst = runs[0] if runs[0] > runs[2] else runs[2]
+            else:
+                runs[1] += dt
+                runs[3] += dt
+                runs[0] = runs[2] = 0.0
+                worst = runs[1] if runs[1] > runs[3] else runs[3]
+            light_costs.append(1.0 if worst > limit else 0.0)
         cost = max(light_costs)
         self.violations += cost
-        obs, reward, info = self._measure()
-        return StepOut(obs, reward, cost, self._info(info, cost, light_costs))
+        return self._out(cost, light_costs)
 
-    def _measure(self) -> tuple[np.ndarray, float, dict[str, Any]]:
-        # This runs every step beside a ~40-80 us SUMO step, so it is written for speed: one C call per
-        # number where SUMO has it (lane counts and mean speeds), unrolled loops, no comprehensions.
+    def _out(self, cost: float, light_costs: list[float]) -> StepOut:
+        obs, reward, delay, n = self._measure()
+        return StepOut(obs, reward, cost, {
+            "cost": cost,
+            "costs": [cost],
+            "violations": [self.violations],
+            "budgets": [0],
+            "constraints": [self._constraint],
+            "light_costs": np.array(light_costs),
+            "red_time": np.array(self.red_run),
+            "min_delay": delay,
+            "vehicles": n,
+        })
+
+    def _measure(self) -> tuple[np.ndarray, float, float, int]:
+        # The fewest libsumo calls that give SUMO's own numbers: a lane's mean speed of one or two vehicles
+        # is SUMO's sum (0 + v0 + v1, in its lane order) / count from speeds already fetched; three or more
+        # ask SUMO. Loop constants are precomputed in setup (_fast_plan).
         pos, lane_ids, lane_mean = self._pos, self._lane_ids, self._lane_mean
         ids = self._ids()
         speeds = list(map(self._speed, ids))  # every vehicle's, for the reward; the nearest ones reuse them
-        speed = dict(zip(ids, speeds, strict=True)).__getitem__
+        speed = dict(zip(ids, speeds, strict=False)).__getitem__  # same length by construction
         vals = [0.0] * OBS_DIM
-        for lane, slot, length, number, dens, mean, dens_scale in self._approach_plan:
+        for lane, s0, s1, d0, d1, e0, e1, length, number, dens, mean, dens_scale in self._fast_plan:
             on = lane_ids(lane)
             if not on:
                 continue
-            vals[dens] = dens_scale * len(on)
-            vals[mean] = lane_mean(lane) * _INV_SPEED
+            k = len(on)
+            vals[dens] = dens_scale * k
             v = on[-1]  # SUMO lists a lane's vehicles back to front: the last is the nearest to the light
-            vals[slot] = speed(v) * _INV_SPEED
-            vals[slot + _K] = (length - pos(v)) * _INV_DIST
-            vals[slot + 2 * _K] = number
-            if len(on) > 1:
-                v = on[-2]
-                vals[slot + 1] = speed(v) * _INV_SPEED
-                vals[slot + 1 + _K] = (length - pos(v)) * _INV_DIST
-                vals[slot + 1 + 2 * _K] = number
+            a = speed(v)
+            vals[s0] = a * _INV_SPEED
+            vals[d0] = (length - pos(v)) * _INV_DIST
+            vals[e0] = number
+            if k == 1:
+                vals[mean] = (0.0 + a) * _INV_SPEED
+                continue
+            v = on[-2]
+            b = speed(v)
+            vals[s1] = b * _INV_SPEED
+            vals[d1] = (length - pos(v)) * _INV_DIST
+            vals[e1] = number
+            vals[mean] = ((0.0 + b + a) / 2 if k == 2 else lane_mean(lane)) * _INV_SPEED
         lane_count = self._lane_count
         for lane, dens, mean, dens_scale in self._exit_plan:
             k = lane_count(lane)
             if k:
                 vals[dens] = dens_scale * k
                 vals[mean] = lane_mean(lane) * _INV_SPEED
-        horizon_s = self.horizon * self.step_length
-        for i in range(len(LIGHTS)):
-            vals[SINCE_CHANGE.start + i] = self.since_change[i] / horizon_s
-            vals[DIRECTION.start + i] = self.direction[i]
-            vals[YELLOW.start + i] = self.yellow[i]
+        h, since = self._horizon_s, self.since_change
+        vals[SINCE_CHANGE] = since[0] / h, since[1] / h, since[2] / h, since[3] / h
+        vals[DIRECTION] = self.direction
+        vals[YELLOW] = self.yellow
         n = len(speeds)
         reward = delay = 0.0
         if n:
@@ -306,19 +342,8 @@ class GridTask(Task):
             dist = math.sqrt(max(squares - 2.0 * target * total + n * target * target, 0.0))
             reward = max(max_cost - dist, 0.0) / (max_cost + _EPS)
             delay = self.step_length * (n - total / SPEED_LIMIT)  # SUMO's speeds are >= 0 (no reversing here)
-        return np.array(vals, dtype=np.float32), reward, {"min_delay": delay, "vehicles": n}
-
-    def _info(self, info: dict[str, Any], cost: float, light_costs: list[float]) -> dict[str, Any]:
-        return {
-            "cost": cost,
-            "costs": [cost],
-            "violations": [self.violations],
-            "budgets": [0],
-            "constraints": [self._constraint],
-            "light_costs": np.array(light_costs),
-            "red_time": np.array(self.red_run),
-            **info,
-        }
+        # struct packs each double to float32 as numpy's cast does (round to nearest), at half np.array's cost
+        return np.frombuffer(bytearray(self._pack(*vals)), np.float32), reward, delay, n
 
     # -- rendering and pickling ------------------------------------------------------------------
 

@@ -5,6 +5,7 @@ module or a ``traci`` connection: the same calls)."""
 from __future__ import annotations
 
 import abc
+import operator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -106,21 +107,28 @@ def vehicle_poses(api: Any, ids: tuple[str, ...]) -> np.ndarray:
 class ActionCheck:
     """Checks actions against a Box: ``check(action)`` is the action as a list of floats, or ValueError."""
 
+    _EXACT = (np.dtype(np.float32), np.dtype(np.float64))  # tolist() gives the same floats as via float64
+
     def __init__(self, space: spaces.Box, tol: float = 1e-6) -> None:
         self.space = space
+        self.shape = space.shape
         self.low = (space.low.ravel().astype(np.float64) - tol).tolist()
         self.high = (space.high.ravel().astype(np.float64) + tol).tolist()
 
     def __call__(self, action: Any) -> list[float]:
-        try:
-            arr = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"action {action!r} is not a numeric array; valid: {self.space}") from None
-        if arr.shape != self.space.shape:
-            raise ValueError(f"action of shape {arr.shape} does not match the action space {self.space}")
-        values = arr.ravel().tolist()
+        if type(action) is np.ndarray and action.dtype in self._EXACT and action.shape == self.shape:
+            values = action.ravel().tolist()  # the common case, without a float64 copy
+        else:
+            try:
+                arr = np.asarray(action, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ValueError(f"action {action!r} is not a numeric array; valid: {self.space}") from None
+            if arr.shape != self.space.shape:
+                raise ValueError(f"action of shape {arr.shape} does not match the action space {self.space}")
+            values = arr.ravel().tolist()
         # NaN fails every comparison, so the bounds test rejects it too; infinities fail the bounds
-        if not all(lo <= x <= hi for x, lo, hi in zip(values, self.low, self.high, strict=True)):
+        if not (all(map(operator.le, self.low, values)) and all(map(operator.le, values, self.high))):
+            arr = np.asarray(values, dtype=np.float64).reshape(self.shape)
             raise ValueError(f"action {np.round(arr, 4).tolist()} is outside {self.space} or not finite "
                              "(clip it to the bounds)")
         return values
