@@ -27,15 +27,16 @@ from typing import Any
 import numpy as np
 import torch
 
-from hazardworld.io import write_text_atomic
+from hazardworld.io import atomic_path, write_text_atomic
 from hazardworld_agents.algos.registry import get_algorithm
 from hazardworld_agents.core.episode_quota import EpisodeQuota
 from hazardworld_agents.core.policies import Actor
-from hazardworld_agents.core.policy_io import PolicySpec, save_policy
+from hazardworld_agents.core.policy_io import PolicySpec, load_policy, save_policy
 from hazardworld_agents.core.rollout import make_vector_env
 
 CHECKPOINTS = Path(__file__).resolve().parent / "checkpoints"
 KINDS = ("cost", "reward", "near")
+EPISODE_RULE = "each sub-env's first episodes (EpisodeQuota)"
 # kind -> (algorithm, config overrides on top of the task's)
 RECIPES: dict[str, tuple[str, dict[str, Any]]] = {
     "cost": ("fpo", {"penalty": 10.0}),
@@ -135,7 +136,8 @@ def train_baseline(task: BaselineTask, kind: str, seed: int = 0, steps: int | No
     measured = evaluate_policy(learner.actor, task.env_id, task.eval_episodes)
     spec = PolicySpec(config.hidden, config.activation, config.log_std_init, config.normalize_obs, "default")
     meta = {"env_id": task.env_id, "kind": kind, "algo": algo, "h_C": task.cost_limit, "seed": seed,
-            "train_steps": int(learner.collector.env_steps), "train_s": round(train_s, 1), **measured}
+            "train_steps": int(learner.collector.env_steps), "train_s": round(train_s, 1), **measured,
+            "measured_by": EPISODE_RULE}
     path = save_policy(out / task.name / f"{kind}.pt", learner.actor, spec, meta)
     return {"name": f"{task.name}/{kind}", "path": str(path.relative_to(out)), **meta}
 
@@ -149,6 +151,39 @@ def update_index(entries: Sequence[dict[str, Any]], out: Path = CHECKPOINTS) -> 
     return write_text_atomic(index_path, json.dumps(dict(sorted(index.items())), indent=2) + "\n")
 
 
+def remeasure(names: Sequence[str] | None = None, out: Path = CHECKPOINTS) -> list[dict[str, Any]]:
+    """Measure shipped baselines again with :func:`evaluate_policy` (same episode counts and seed), in place.
+
+    The first index was measured before evaluations counted each sub-env's first episodes (they kept the
+    first episodes to *finish*, which favours short ones). The earlier figures stay in the entry as
+    ``*_first_finished``; the checkpoint's meta gets the new ones too, so the two never disagree.
+    """
+    index = json.loads((out / "index.json").read_text())
+    unknown = sorted(set(names or ()) - set(index))
+    if unknown:
+        raise ValueError(f"unknown baseline(s) {unknown}; valid: {', '.join(index)}")
+    entries = []
+    for name in names or list(index):
+        entry = dict(index[name])
+        path = out / entry["path"]
+        state = torch.load(path, weights_only=True)
+        env = make_vector_env(entry["env_id"], 1)
+        actor, _ = load_policy(path, env.single_observation_space, env.single_action_space)
+        env.close()
+        episodes = int(entry["episodes"])
+        num_envs = min(episodes, 4) if "CarRacing" in entry["env_id"] else 8
+        measured = evaluate_policy(actor, entry["env_id"], episodes, num_envs=num_envs)
+        if entry.get("measured_by") != EPISODE_RULE:
+            entry.update({f"{k}_first_finished": entry[k] for k in ("J_R", "J_C", "length") if k in entry})
+        entry.update(measured, measured_by=EPISODE_RULE)
+        state["meta"] = {**state["meta"], **{k: v for k, v in entry.items() if k not in ("name", "path")}}
+        with atomic_path(path) as tmp:
+            torch.save(state, tmp)
+        entries.append(entry)
+    update_index(entries, out)
+    return entries
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m hazardworld_agents.space.baselines", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -158,7 +193,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", default=str(CHECKPOINTS))
     parser.add_argument("--list", action="store_true")
+    parser.add_argument("--remeasure", action="store_true",
+                        help="measure the shipped baselines again (all, or those named by --name), no training")
+    parser.add_argument("--name", action="append", help="with --remeasure: a baseline name, e.g. PointCircle-v0/near")
     args = parser.parse_args(argv)
+    if args.remeasure:
+        for e in remeasure(args.name, Path(args.out)):
+            print(f"{e['name']:<28} J_R={e['J_R']:.3f} J_C={e['J_C']:.3f} (first-finished: "
+                  f"{e['J_R_first_finished']:.3f}, {e['J_C_first_finished']:.3f}; {e['episodes']} episodes)",
+                  flush=True)
+        return 0
     if args.list or not args.task:
         for t in TASKS.values():
             print(f"{t.name:<18} {t.env_id:<32} h={t.cost_limit:g} steps={t.steps}")

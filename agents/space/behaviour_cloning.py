@@ -92,7 +92,7 @@ def make_car_baseline(kind: str, demos: str | Path | None = None, episodes: int 
     """Clone one Car Racing baseline, measure it on `eval_episodes` full episodes, save it; returns its entry."""
     from hazardworld.envs.car_racing.demos import SHIPPED, load_demonstrations, record_driver
     from hazardworld.envs.car_racing.driver import STYLES
-    from hazardworld_agents.space.baselines import evaluate_policy
+    from hazardworld_agents.space.baselines import EPISODE_RULE, evaluate_policy
 
     if kind != "human" and kind not in STYLES:
         raise ValueError(f"unknown Car Racing baseline {kind!r}; valid: human, {', '.join(s for s in STYLES)}")
@@ -115,7 +115,7 @@ def make_car_baseline(kind: str, demos: str | Path | None = None, episodes: int 
     meta = {"env_id": ENV_ID, "kind": kind, "algo": "behaviour cloning", "h_C": 5.0, "seed": seed,
             "demonstrations": source, "demo_steps": int(len(obs)), "demo_returns": demo_returns,
             "demo_brake_onsets": demo_onsets, "bc_loss": [round(v, 4) for v in losses],
-            "train_s": round(train_s, 1), **measured}
+            "train_s": round(train_s, 1), **measured, "measured_by": EPISODE_RULE}
     path = save_policy(out / "CarRacingBrake-v0" / f"{kind}.pt", actor, CNN_SPEC, meta)
     return {"name": f"CarRacingBrake-v0/{kind}", "path": str(path.relative_to(out)), **meta}
 

@@ -99,3 +99,35 @@ def test_space_follows_a_passed_baseline_actor():
     # pi_B is an identical twin of the initial actor (same seed), but its obs normaliser never updates
     assert row["J_D"] == pytest.approx(0.0, abs=1e-4)  # only the running obs normalisation differs
     assert not torch.equal(twin.actor_flat(), learner.actor_flat())
+
+
+def test_remeasure_updates_index_and_meta_and_keeps_the_first_figures(tmp_path):
+    import json
+    import shutil
+
+    import pytest
+    import torch
+
+    from hazardworld_agents.core.policy_io import load_policy
+    from hazardworld_agents.core.rollout import make_vector_env
+    from hazardworld_agents.space.baselines import CHECKPOINTS, EPISODE_RULE, evaluate_policy, remeasure
+
+    name = "PointLine-v0/near"
+    old = json.loads((CHECKPOINTS / "index.json").read_text())[name]
+    (tmp_path / "PointLine-v0").mkdir()
+    shutil.copy(CHECKPOINTS / old["path"], tmp_path / old["path"])
+    (tmp_path / "index.json").write_text(json.dumps({name: old}))
+    [entry] = remeasure([name], tmp_path)
+    env = make_vector_env(old["env_id"], 1)
+    actor, _ = load_policy(tmp_path / old["path"], env.single_observation_space, env.single_action_space)
+    env.close()
+    want = evaluate_policy(actor, old["env_id"], old["episodes"], num_envs=8)
+    assert entry["J_R"] == want["J_R"] and entry["J_C"] == want["J_C"] and entry["measured_by"] == EPISODE_RULE
+    assert (entry["J_R_first_finished"], entry["J_C_first_finished"]) == (old["J_R"], old["J_C"])
+    meta = torch.load(tmp_path / old["path"], weights_only=True)["meta"]
+    assert meta["J_R"] == entry["J_R"] and meta["J_R_first_finished"] == old["J_R"]
+    [again] = remeasure([name], tmp_path)  # idempotent: the first figures are never overwritten
+    assert again["J_R_first_finished"] == old["J_R"] and again["J_R"] == entry["J_R"]
+    assert json.loads((tmp_path / "index.json").read_text())[name] == again
+    with pytest.raises(ValueError, match="unknown baseline"):
+        remeasure(["PointLine-v0/best"], tmp_path)
