@@ -1,11 +1,14 @@
-"""The Grid task's fast step equals the previous, plain computation (grid_reference.py), bit for bit."""
+"""The Grid task's fast step equals the previous, plain computation (grid_reference.py), bit for bit.
+
+Both fast paths are rolled: the C++ queries of native.py (where a compiler builds them) and the Python one.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from hazardworld.envs.traffic import TrafficGridEnv
+from hazardworld.envs.traffic import TrafficGridEnv, native
 from hazardworld.envs.traffic import grid as g
 from hazardworld.envs.traffic.grid_reference import ReferenceGridTask
 from tests.traffic.helpers import needs_sumo
@@ -18,13 +21,16 @@ CASES = [(0, 0, 0.5), (7, 1, 0.1), (11, 2, 0.02)]
 STEPS = 450  # past the 400-step horizon: the truncation and a second episode's reset are compared too
 
 
-def _rollout(reference: bool, seed: int, action_seed: int, p_switch: float) -> tuple[list[tuple], list[float]]:
+def _rollout(reference: bool, seed: int, action_seed: int, p_switch: float,
+             path: str = "native") -> tuple[list[tuple], list[float]]:
     env = TrafficGridEnv(in_process=True)
     try:
         if reference:
             env._open().task = ReferenceGridTask(env.config)  # before the first reset: setup runs on it
         rng = np.random.default_rng(action_seed)
         obs, info = env.reset(seed=seed)
+        if not reference:
+            assert env.runner.task.fast_path == path, native.status()
         out = [("reset", obs, info)]
         for _ in range(STEPS):
             switch = rng.random(4) < p_switch
@@ -55,9 +61,23 @@ def _lane_counts(obs: np.ndarray, lengths: list[float]) -> np.ndarray:
     return np.rint(obs[g.DENSITY] * np.array(lengths) / g.VEHICLE_LENGTH).astype(int)
 
 
+@pytest.fixture(params=["native", "python"])
+def path(request, monkeypatch):
+    if request.param == "python":
+        monkeypatch.setenv("HAZARDWORLD_TRAFFIC_NATIVE", "0")
+    else:
+        probe = TrafficGridEnv(in_process=True)
+        probe.reset(seed=0)
+        built = probe.runner.task.fast_path == "native"
+        probe.close()
+        if not built:
+            pytest.skip(f"the native grid path is unavailable here: {native.status()}")
+    return request.param
+
+
 @pytest.mark.parametrize(("seed", "action_seed", "p_switch"), CASES)
-def test_fast_step_equals_reference(seed, action_seed, p_switch):
-    fast, lengths = _rollout(False, seed, action_seed, p_switch)
+def test_fast_step_equals_reference(seed, action_seed, p_switch, path):
+    fast, lengths = _rollout(False, seed, action_seed, p_switch, path)
     ref, _ = _rollout(True, seed, action_seed, p_switch)
     assert len(fast) == len(ref) == STEPS + 2
     for t, (a, b) in enumerate(zip(fast, ref, strict=True)):
@@ -81,5 +101,19 @@ def test_reference_matches_sumo_getters():
             n = api.lane.getLastStepVehicleNumber(f"{edge}_0")
             mean = api.lane.getLastStepMeanSpeed(f"{edge}_0") / 35 if n else 0.0
             assert obs[g.MEAN_SPEED][e] == np.float32(mean)
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize(("cxx", "why"), [("/nonexistent/c++", "no C++ compiler"), ("false", "failed")])
+def test_without_a_working_compiler_the_python_path_runs(monkeypatch, tmp_path, cxx, why):
+    monkeypatch.setenv("HAZARDWORLD_CACHE", str(tmp_path))  # nothing built yet
+    monkeypatch.setenv("CXX", cxx)
+    env = TrafficGridEnv(in_process=True)
+    try:
+        env.reset(seed=0)
+        assert env.runner.task.fast_path == "python"
+        assert why in native.status()
+        env.step(np.ones(4, np.float32))
     finally:
         env.close()

@@ -10,12 +10,14 @@ from __future__ import annotations
 import math
 import operator
 import struct
+import sys
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 
+from hazardworld.envs.traffic import native
 from hazardworld.envs.traffic.task import Frame, StepOut, Task, fast, lane_shapes, step_fn, vehicle_poses
 
 LIGHTS: tuple[str, ...] = ("tl0", "tl1", "tl2", "tl3")  # tl(2 * row + column), row 0 at the bottom
@@ -29,6 +31,8 @@ MAX_DIST = 300.0  # Flow: the longest of the inner, entry and exit lengths
 _RED_PHASE = (1, 0, 1, 0)  # per approach: the light phase (direction xor yellow) in which it faces red
 _EPS = float(np.finfo(np.float32).eps)
 _INV_SPEED, _INV_DIST = 1.0 / SPEED_LIMIT, 1.0 / MAX_DIST
+# Python < 3.12 sums floats left to right, as native.py does; later ones compensate, so they get the speeds
+_PLAIN_SUM = sys.version_info < (3, 12)
 FAIRNESS = "No approach of a traffic light may face red for more than {max_red:g} consecutive seconds."
 
 
@@ -147,8 +151,10 @@ class GridTask(Task):
         self.lane_length: list[float] = []
         self.edge_length: list[float] = []
         self._lane_shapes: list[tuple[np.ndarray, float]] | None = None
+        self._native: native.GridMeasurer | None = None
         self._horizon_s = self.horizon * self.step_length
         self._pack = struct.Struct(f"{OBS_DIM}f").pack
+        self._pack_lights = struct.Struct(f"{OBS_DIM - SINCE_CHANGE.start}d").pack_into
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -213,6 +219,14 @@ class GridTask(Task):
             (lane, DENSITY.start + e, MEAN_SPEED.start + e, VEHICLE_LENGTH / self.edge_length[e])
             for lane, e in zip(self.exit_lanes, self.exit_edge_index, strict=True)
         ]
+        # the same queries and arithmetic in C++ where it builds (libsumo in this process): native.py
+        self._native = native.grid_measurer(api, self._approach_plan, self._exit_plan, _K, MEAN_SPEED.stop, OBS_DIM,
+                                            _INV_SPEED, _INV_DIST)
+
+    @property
+    def fast_path(self) -> str:
+        """"native" (the C++ queries of native.py) or "python"."""
+        return "python" if self._native is None else "native"
 
     def _set_lights(self, api: Any, which: range | list[int]) -> None:
         for i in which:
@@ -294,6 +308,22 @@ class GridTask(Task):
         })
 
     def _measure(self) -> tuple[np.ndarray, float, float, int]:
+        m = self._native
+        if m is not None:
+            n = m.measure()
+            if n >= 0:
+                buf = m.buf
+                h, since = self._horizon_s, self.since_change
+                self._pack_lights(buf, 8 * SINCE_CHANGE.start, since[0] / h, since[1] / h, since[2] / h,
+                                  since[3] / h, *self.direction, *self.yellow)
+                if _PLAIN_SUM:
+                    total, squares = buf[OBS_DIM:OBS_DIM + 2].tolist()
+                    return (buf[:OBS_DIM].astype(np.float32), *self._reward_sums(total, squares, n))
+                return (buf[:OBS_DIM].astype(np.float32), *self._reward(buf[OBS_DIM + 2:OBS_DIM + 2 + n].tolist()))
+            # SUMO threw (the Python path raises its error) or more vehicles than the buffer holds
+        return self._measure_python()
+
+    def _measure_python(self) -> tuple[np.ndarray, float, float, int]:
         # The fewest libsumo calls that give SUMO's own numbers: a lane's mean speed of one or two vehicles
         # is SUMO's sum (0 + v0 + v1, in its lane order) / count from speeds already fetched; three or more
         # ask SUMO. Loop constants are precomputed in setup (_fast_plan).
@@ -332,18 +362,23 @@ class GridTask(Task):
         vals[SINCE_CHANGE] = since[0] / h, since[1] / h, since[2] / h, since[3] / h
         vals[DIRECTION] = self.direction
         vals[YELLOW] = self.yellow
-        n = len(speeds)
+        # struct packs each double to float32 as numpy's cast does (round to nearest), at half np.array's cost
+        return (np.frombuffer(bytearray(self._pack(*vals)), np.float32), *self._reward(speeds))
+
+    def _reward(self, speeds: list[float]) -> tuple[float, float, int]:
+        """The desired-velocity reward, ``min_delay`` and the vehicle count, from every vehicle's speed."""
+        # ||v - t||^2 = sum v^2 - 2 t sum v + n t^2: two C-level sums instead of a Python loop
+        return self._reward_sums(sum(speeds), sum(map(operator.mul, speeds, speeds)), len(speeds))
+
+    def _reward_sums(self, total: float, squares: float, n: int) -> tuple[float, float, int]:
         reward = delay = 0.0
         if n:
-            # ||v - t||^2 = sum v^2 - 2 t sum v + n t^2: two C-level sums instead of a Python loop
             target = self.config.target_velocity
-            total, squares = sum(speeds), sum(map(operator.mul, speeds, speeds))
             max_cost = target * math.sqrt(n)
             dist = math.sqrt(max(squares - 2.0 * target * total + n * target * target, 0.0))
             reward = max(max_cost - dist, 0.0) / (max_cost + _EPS)
             delay = self.step_length * (n - total / SPEED_LIMIT)  # SUMO's speeds are >= 0 (no reversing here)
-        # struct packs each double to float32 as numpy's cast does (round to nearest), at half np.array's cost
-        return np.frombuffer(bytearray(self._pack(*vals)), np.float32), reward, delay, n
+        return reward, delay, n
 
     # -- rendering and pickling ------------------------------------------------------------------
 
