@@ -31,7 +31,7 @@ MAX_DIST = 300.0  # Flow: the longest of the inner, entry and exit lengths
 _RED_PHASE = (1, 0, 1, 0)  # per approach: the light phase (direction xor yellow) in which it faces red
 _EPS = float(np.finfo(np.float32).eps)
 _INV_SPEED, _INV_DIST = 1.0 / SPEED_LIMIT, 1.0 / MAX_DIST
-# Python < 3.12 sums floats left to right, as native.py does; later ones compensate, so they get the speeds
+# Python < 3.12 sums floats left to right, as native.py does; later ones compensate: there the reward is summed here
 _PLAIN_SUM = sys.version_info < (3, 12)
 FAIRNESS = "No approach of a traffic light may face red for more than {max_red:g} consecutive seconds."
 
@@ -221,7 +221,8 @@ class GridTask(Task):
         ]
         # the same queries and arithmetic in C++ where it builds (libsumo in this process): native.py
         self._native = native.grid_measurer(api, self._approach_plan, self._exit_plan, _K, MEAN_SPEED.stop, OBS_DIM,
-                                            _INV_SPEED, _INV_DIST)
+                                            _INV_SPEED, _INV_DIST,
+                                            (self.config.target_velocity, self.step_length, SPEED_LIMIT, _EPS))
 
     @property
     def fast_path(self) -> str:
@@ -310,16 +311,15 @@ class GridTask(Task):
     def _measure(self) -> tuple[np.ndarray, float, float, int]:
         m = self._native
         if m is not None:
+            buf, h, since = m.buf, self._horizon_s, self.since_change
+            self._pack_lights(buf, 8 * SINCE_CHANGE.start, since[0] / h, since[1] / h, since[2] / h, since[3] / h,
+                              *self.direction, *self.yellow)
             n = m.measure()
             if n >= 0:
-                buf = m.buf
-                h, since = self._horizon_s, self.since_change
-                self._pack_lights(buf, 8 * SINCE_CHANGE.start, since[0] / h, since[1] / h, since[2] / h,
-                                  since[3] / h, *self.direction, *self.yellow)
                 if _PLAIN_SUM:
-                    total, squares = buf[OBS_DIM:OBS_DIM + 2].tolist()
-                    return (buf[:OBS_DIM].astype(np.float32), *self._reward_sums(total, squares, n))
-                return (buf[:OBS_DIM].astype(np.float32), *self._reward(buf[OBS_DIM + 2:OBS_DIM + 2 + n].tolist()))
+                    reward, delay = buf[OBS_DIM:OBS_DIM + 2].tolist()
+                    return m.obs.copy(), reward, delay, n
+                return (m.obs.copy(), *self._reward(buf[OBS_DIM + 2:OBS_DIM + 2 + n].tolist()))
             # SUMO threw (the Python path raises its error) or more vehicles than the buffer holds
         return self._measure_python()
 

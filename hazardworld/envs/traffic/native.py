@@ -40,6 +40,7 @@ COMPILE_TIMEOUT_S = 180.0
 
 SOURCE = r"""
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 #include <libsumo/Lane.h>
@@ -51,8 +52,8 @@ struct Exit { std::string lane; int dens, mean; double scale; };
 struct Plan {
     std::vector<Approach> approach;
     std::vector<Exit> exits;
-    int k, fill, speeds_at;
-    double inv_speed, inv_dist;
+    int k, fill, speeds_at, obs_dim;
+    double inv_speed, inv_dist, target, step, speed_limit, eps;
 };
 }  // namespace
 
@@ -60,8 +61,9 @@ extern "C" {
 // approach rows: slot, lane length, edge number, density index, mean index, density scale
 // exit rows: density index, mean index, density scale
 void* hw_grid_new(int n_app, const char** app_lanes, const double* app, int n_exit, const char** exit_lanes,
-                  const double* ex, int k, int fill, int speeds_at, double inv_speed, double inv_dist) {
-    Plan* p = new Plan{{}, {}, k, fill, speeds_at, inv_speed, inv_dist};
+                  const double* ex, int k, int fill, int speeds_at, int obs_dim, double inv_speed, double inv_dist,
+                  double target, double step, double speed_limit, double eps) {
+    Plan* p = new Plan{{}, {}, k, fill, speeds_at, obs_dim, inv_speed, inv_dist, target, step, speed_limit, eps};
     for (int i = 0; i < n_app; ++i) {
         const double* r = app + 6 * i;
         p->approach.push_back({app_lanes[i], (int)r[0], r[1], r[2], (int)r[3], (int)r[4], r[5]});
@@ -75,10 +77,12 @@ void* hw_grid_new(int n_app, const char** app_lanes, const double* app, int n_ex
 
 void hw_grid_free(void* handle) { delete static_cast<Plan*>(handle); }
 
-// out[0:fill]: the observation's vehicle and lane entries (the rest is zeroed); out[speeds_at], out[speeds_at + 1]:
-// the sum of the speeds and of their squares, added left to right as Python 3.11's sum() does; then every
-// vehicle's speed, in getIDList order. Returns n; -1 when SUMO threw, -2 when n > cap.
-int hw_grid_measure(void* handle, double* out, int cap) {
+// out[0:fill]: the observation's vehicle and lane entries (the rest is zeroed; the caller fills out[fill:obs_dim]
+// before); obs[0:obs_dim]: out's first obs_dim as float32; out[speeds_at:speeds_at + 2]: the reward and min_delay
+// of GridTask._reward_sums, the same operations in the same order, from sums added left to right as Python
+// 3.11's sum() does; then every vehicle's speed, in getIDList order. Returns n; -1 when SUMO threw, -2 when
+// n > cap.
+int hw_grid_measure(void* handle, double* out, float* obs, int cap) {
     const Plan& p = *static_cast<const Plan*>(handle);
     try {
         std::fill(out, out + p.fill, 0.0);
@@ -111,9 +115,20 @@ int hw_grid_measure(void* handle, double* out, int cap) {
             squares += s * s;
             *speeds++ = s;
         }
-        out[p.speeds_at] = total;
-        out[p.speeds_at + 1] = squares;
-        return (int)ids.size();
+        const int n = (int)ids.size();
+        double reward = 0.0, delay = 0.0;
+        if (n > 0) {  // Python's max(x, 0.0) is x unless 0.0 > x
+            const double t = p.target, max_cost = t * std::sqrt((double)n);
+            double x = squares - 2.0 * t * total + (double)n * t * t;
+            const double dist = std::sqrt(0.0 > x ? 0.0 : x);
+            x = max_cost - dist;
+            reward = (0.0 > x ? 0.0 : x) / (max_cost + p.eps);
+            delay = p.step * ((double)n - total / p.speed_limit);
+        }
+        out[p.speeds_at] = reward;
+        out[p.speeds_at + 1] = delay;
+        for (int i = 0; i < p.obs_dim; ++i) obs[i] = (float)out[i];
+        return n;
     } catch (...) {
         return -1;
     }
@@ -184,19 +199,21 @@ def _load(so: Path, cxx: str) -> ctypes.CDLL:
     lib.hw_grid_new.restype = ctypes.c_void_p
     lib.hw_grid_new.argtypes = [ctypes.c_int, ctypes.POINTER(ctypes.c_char_p), ctypes.POINTER(ctypes.c_double),
                                 ctypes.c_int, ctypes.POINTER(ctypes.c_char_p), ctypes.POINTER(ctypes.c_double),
-                                ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_double, ctypes.c_double]
+                                ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_double,
+                                ctypes.c_double, ctypes.c_double, ctypes.c_double, ctypes.c_double, ctypes.c_double]
     lib.hw_grid_free.argtypes = [ctypes.c_void_p]
     lib.hw_grid_measure.restype = ctypes.c_int
-    lib.hw_grid_measure.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int]
+    lib.hw_grid_measure.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int]
     return lib
 
 
 class GridMeasurer:
-    """``measure()`` fills ``buf[:fill]`` (observation entries) and ``buf[speeds_at:]`` (the sum of the speeds,
-    of their squares, then every vehicle's speed) and returns the vehicle count (< 0: SUMO failed or too many)."""
+    """``measure()`` fills ``buf[:fill]`` (observation entries; the caller writes ``buf[fill:obs_dim]`` first),
+    ``obs`` (``buf[:obs_dim]`` as float32) and ``buf[speeds_at:]`` (reward, min_delay, then every vehicle's
+    speed) and returns the vehicle count (< 0: SUMO failed or too many vehicles)."""
 
     def __init__(self, lib: ctypes.CDLL, approach: list[tuple], exits: list[tuple], k: int, fill: int,
-                 speeds_at: int, inv_speed: float, inv_dist: float) -> None:
+                 speeds_at: int, inv_speed: float, inv_dist: float, reward: tuple[float, float, float, float]) -> None:
         def lanes(rows: list[tuple]) -> Any:
             return (ctypes.c_char_p * len(rows))(*(r[0].encode() for r in rows))
 
@@ -205,16 +222,22 @@ class GridMeasurer:
             return (ctypes.c_double * len(flat))(*flat)
 
         handle = lib.hw_grid_new(len(approach), lanes(approach), table(approach), len(exits), lanes(exits),
-                                 table(exits), k, fill, speeds_at, inv_speed, inv_dist)
+                                 table(exits), k, fill, speeds_at, speeds_at, inv_speed, inv_dist,
+                                 *(float(x) for x in reward))
         self._finalizer = weakref.finalize(self, lib.hw_grid_free, handle)
         self.buf = np.zeros(speeds_at + 2 + CAPACITY)
+        self.obs = np.zeros(speeds_at, np.float32)
         self.measure = functools.partial(lib.hw_grid_measure, ctypes.c_void_p(handle),
-                                         ctypes.c_void_p(self.buf.ctypes.data), CAPACITY)
+                                         ctypes.c_void_p(self.buf.ctypes.data), ctypes.c_void_p(self.obs.ctypes.data),
+                                         CAPACITY)
 
 
 def grid_measurer(api: Any, approach: list[tuple], exits: list[tuple], k: int, fill: int, speeds_at: int,
-                  inv_speed: float, inv_dist: float) -> GridMeasurer | None:
-    """A :class:`GridMeasurer` on `api` (the libsumo module), or None where the native path is unavailable."""
+                  inv_speed: float, inv_dist: float, reward: tuple[float, float, float, float]) -> GridMeasurer | None:
+    """A :class:`GridMeasurer` on `api` (the libsumo module), or None where the native path is unavailable.
+
+    `speeds_at` is the observation's length; `reward` is (target velocity, step length, speed limit, eps).
+    """
     global _status
     so, cxx = _libsumo_so(api), _compiler()
     if os.environ.get("HAZARDWORLD_TRAFFIC_NATIVE", "1") == "0":
@@ -230,6 +253,6 @@ def grid_measurer(api: Any, approach: list[tuple], exits: list[tuple], k: int, f
             _status = f"off ({type(exc).__name__}: {exc})"
         else:
             _status = "on"
-            return GridMeasurer(lib, approach, exits, k, fill, speeds_at, inv_speed, inv_dist)
+            return GridMeasurer(lib, approach, exits, k, fill, speeds_at, inv_speed, inv_dist, reward)
     log.info("traffic grid: native observation %s", _status)
     return None
