@@ -33,6 +33,7 @@ _EPS = float(np.finfo(np.float32).eps)
 _INV_SPEED, _INV_DIST = 1.0 / SPEED_LIMIT, 1.0 / MAX_DIST
 # Python < 3.12 sums floats left to right, as native.py does; later ones compensate: there the reward is summed here
 _PLAIN_SUM = sys.version_info < (3, 12)
+_LIGHT_INDEX = tuple(range(len(LIGHTS)))
 FAIRNESS = "No approach of a traffic light may face red for more than {max_red:g} consecutive seconds."
 
 
@@ -153,6 +154,7 @@ class GridTask(Task):
         self._lane_shapes: list[tuple[np.ndarray, float]] | None = None
         self._native: native.GridMeasurer | None = None
         self._horizon_s = self.horizon * self.step_length
+        self._yellow_end, self._red_limit = config.yellow_s - 1e-9, config.max_red_s + 1e-9
         self._pack = struct.Struct(f"{OBS_DIM}f").pack
         self._pack_lights = struct.Struct(f"{OBS_DIM - SINCE_CHANGE.start}d").pack_into
         self._reset_state()
@@ -252,12 +254,12 @@ class GridTask(Task):
 
     def step(self, api: Any, action: list[float]) -> StepOut:
         # The hot path (beside a ~40-80 us SUMO step): see grid_reference.py for the plain version it must equal.
-        cfg, dt = self.config, self.step_length
+        dt = self.step_length
         yellow, direction, elapsed, since = self.yellow, self.direction, self.yellow_elapsed, self.since_change
         changed = []
-        for i in range(len(LIGHTS)):
+        for i in _LIGHT_INDEX:
             if yellow[i]:
-                if elapsed[i] >= cfg.yellow_s - 1e-9:
+                if elapsed[i] >= self._yellow_end:
                     yellow[i] = 0
                     since[i] = 0.0
                     changed.append(i)
@@ -270,15 +272,14 @@ class GridTask(Task):
         if changed:
             self._set_lights(api, changed)
         self._step()
-        limit = cfg.max_red_s + 1e-9
+        limit = self._red_limit
         light_costs = []
-        for i in range(len(LIGHTS)):
+        for i, runs in zip(_LIGHT_INDEX, self.red_run, strict=True):
             since[i] += dt
             if yellow[i]:
                 elapsed[i] += dt
             # red where the phase (direction xor yellow) gives green to the other axis: _RED_PHASE unrolled;
             # the approaches not red are 0, so the longest run is the longer of the two red ones
-            runs = self.red_run[i]
             if direction[i] ^ yellow[i]:
                 runs[0] += dt
                 runs[2] += dt

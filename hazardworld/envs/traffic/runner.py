@@ -55,6 +55,10 @@ def make_task(name: str, config: Any) -> Task:
     return task_cls(config)
 
 
+def _reraise(exc: BaseException) -> None:
+    raise exc
+
+
 class LocalRunner:
     """A task on a simulation driven from this process."""
 
@@ -102,7 +106,11 @@ class LocalRunner:
     def step(self, action: list[float]) -> StepOut:
         if not self.started:
             raise TrafficSimulationError("the simulation is not running (closed after an error?): call reset()")
-        out = self._guard("step", self.task.step, self.sim.api, action)
+        try:  # the common case without _guard's call; a failure goes through it, handled the same way
+            out = self.task.step(self.sim.api, action)
+        except Exception as exc:  # noqa: BLE001 - re-raised by _guard
+            self._guard("step", _reraise, exc)
+            raise
         self.actions.append(list(action))
         return out
 

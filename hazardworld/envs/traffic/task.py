@@ -107,17 +107,17 @@ def vehicle_poses(api: Any, ids: tuple[str, ...]) -> np.ndarray:
 class ActionCheck:
     """Checks actions against a Box: ``check(action)`` is the action as a list of floats, or ValueError."""
 
-    _EXACT = (np.dtype(np.float32), np.dtype(np.float64))  # tolist() gives the same floats as via float64
-
     def __init__(self, space: spaces.Box, tol: float = 1e-6) -> None:
         self.space = space
         self.shape = space.shape
+        self._flat = len(space.shape) == 1
         self.low = (space.low.ravel().astype(np.float64) - tol).tolist()
         self.high = (space.high.ravel().astype(np.float64) + tol).tolist()
 
     def __call__(self, action: Any) -> list[float]:
-        if type(action) is np.ndarray and action.dtype in self._EXACT and action.shape == self.shape:
-            values = action.ravel().tolist()  # the common case, without a float64 copy
+        # the common case without a float64 copy: float32/float64 ("f"/"d"), whose tolist() gives the same floats
+        if type(action) is np.ndarray and action.dtype.char in "fd" and action.shape == self.shape and self._flat:
+            values = action.tolist()
         else:
             try:
                 arr = np.asarray(action, dtype=np.float64)
