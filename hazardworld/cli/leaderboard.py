@@ -12,7 +12,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("leaderboard", help="build the static leaderboard from the results database")
     verbs = p.add_subparsers(dest="verb", required=True, metavar="VERB")
     build = verbs.add_parser("build", help="write DIR/README.md, DIR/index.html and DIR/*.png")
-    build.add_argument("--db", default=DEFAULT_DB, help=f"results database (default {DEFAULT_DB})")
+    build.add_argument("--db", action="append", help=f"results database, repeatable (default {DEFAULT_DB})")
     build.add_argument("--out", default="leaderboard", help="output folder (default leaderboard)")
     build.set_defaults(func=run_build)
     job = verbs.add_parser("run", help="score submission folders on a suite, then build (the README's main job)")
@@ -25,7 +25,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run_build(args: argparse.Namespace) -> int:
-    paths = build_leaderboard(args.db, args.out)
+    paths = build_leaderboard(args.db or [DEFAULT_DB], args.out)
     print(f"wrote {paths['readme']} and {paths['html']} ({len(paths['plots'])} plots)")
     return 0
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -56,13 +57,27 @@ def collect(store: ResultsDB) -> dict[str, dict[str, Any]]:
     return suites
 
 
-def build_leaderboard(db: str | Path = "results.db", out: str | Path = "leaderboard") -> dict[str, Any]:
-    """Write `out`/README.md, index.html, results.json and two PNGs per suite; return their paths."""
-    db, out = Path(db), Path(out)
-    if not db.is_file():
-        raise ValueError(f"no results database at {db}; run `hazardworld score PATH --db {db}` first")
-    with ResultsDB(db) as store:
-        suites = collect(store)
+def build_leaderboard(db: str | Path | Sequence[str | Path] = "results.db", out: str | Path = "leaderboard"
+                      ) -> dict[str, Any]:
+    """Write `out`/README.md, index.html, results.json and two PNGs per suite; return their paths.
+
+    `db` may name several databases (e.g. one per suite family); each suite is ranked from one of them.
+    """
+    dbs = [Path(db)] if isinstance(db, (str, Path)) else [Path(d) for d in db]
+    if not dbs:
+        raise ValueError("no results database given")
+    out = Path(out)
+    suites: dict[str, dict[str, Any]] = {}
+    for path in dbs:
+        if not path.is_file():
+            raise ValueError(f"no results database at {path}; run `hazardworld score PATH --db {path}` first")
+        with ResultsDB(path) as store:
+            found = collect(store)
+        twice = sorted(set(found) & set(suites))
+        if twice:  # one ranking per suite: its entries must be comparable runs from one database
+            raise ValueError(f"suite(s) {', '.join(twice)} found in {path} and in an earlier database; "
+                             "score each suite into one database")
+        suites.update(found)
     written = []
     for name, s in suites.items():
         s["plots"] = [f"{name}.png", f"{name}-by-type.png"]

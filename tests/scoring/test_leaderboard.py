@@ -196,3 +196,21 @@ def test_submission_cli_new_and_check(tmp_path, capsys):
     assert "ok: cli-agent passes the checks" in capsys.readouterr().out
     assert main(["submission", "check", str(FIXTURES / "noact"), "--suite", "grid-one-test"]) == 2
     assert "has no act() method" in capsys.readouterr().err
+
+
+def test_build_from_several_databases_keeps_each_suite_from_one(tmp_path):
+    import sqlite3
+
+    first = make_fixture_db(tmp_path / "a.db")
+    second = make_fixture_db(tmp_path / "b.db")
+    with pytest.raises(ValueError, match="suite\\(s\\) grid-fixture found in .*b.db and in an earlier database"):
+        build_leaderboard([first, second], tmp_path / "lb")
+    with sqlite3.connect(second) as con:  # the same runs under another suite name: two boards from two files
+        con.execute("UPDATE runs SET suite = 'grid-fixture-2'")
+    paths = build_leaderboard([first, second], tmp_path / "lb")
+    assert paths["suites"] == ["grid-fixture", "grid-fixture-2"]
+    readme = Path(paths["readme"]).read_text()
+    assert "## grid-fixture (suite v7)" in readme and "## grid-fixture-2 (suite v7)" in readme
+    assert main(["leaderboard", "build", "--db", str(first), "--db", str(second), "--out", str(tmp_path / "c")]) == 0
+    with pytest.raises(ValueError, match="no results database given"):
+        build_leaderboard([], tmp_path / "d")
