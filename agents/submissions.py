@@ -85,6 +85,10 @@ def cf_trpo_standard() -> Path:
     return HERE / "baselines" / "cf_trpo"
 
 
+def cf_ppo_lag_standard() -> Path:
+    return HERE / "baselines" / "cf_ppo_lag"
+
+
 def ppo_lag_text_blind_standard() -> Path:
     return HERE / "baselines" / "ppo_lag_blind"
 

@@ -1,0 +1,1 @@
+"""The cf-ppo-lag-standard submission (see agent.toml)."""
