@@ -15,10 +15,7 @@ NAME = "polco-minilm-ft2"
 
 @pytest.fixture(scope="module")
 def parser():
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield load_interpreter(NAME, "grid")
-    torch.set_num_threads(before)
+    return load_interpreter(NAME, "grid")  # the engine parses on one torch thread per call
 
 
 def test_shipped_small_weights_only_and_trained_on_corpus_2_1(parser):
