@@ -15,7 +15,9 @@ Tasks (each only while its id is registered with this package; all are as of thi
   / (50, 25), h = 0); baselines ``cost``, ``reward``, ``near``.
 * Car Racing (Box2D, the ``car-racing`` extra): h = 5 brake onsets, the research's CNN (conv 24 and 12, dense
   32 and 16); baseline ``human`` (behaviour cloning of the synthetic demonstrations) and the cloned driver
-  styles ``cost``, ``reward``, ``near``.
+  styles ``cost``, ``reward``, ``near``. Every algorithm's step is bounded at KL 0.1 (``max_step_kl``, 10 delta:
+  the first policies brake about 250 times an episode, and the closed-form projections took steps of KL 60 to
+  9,000 nats) and the Fisher is taken on every 5th frame.
 
 Settings that are not the registered ids' or the traffic agents' (batch sizes of the MuJoCo and Car Racing
 tasks, delta, h_D^0, the h_D growth rate, the step budgets) are this suite's own choices: the research's
@@ -107,7 +109,11 @@ class SpaceSuite:
 
 _NS = "HazardWorld"
 _MUJOCO = ("cost", "reward", "near")
-_CNN = {"encoder": "cnn", "hidden": (32, 16), "activation": "relu", "normalize_obs": False, "num_envs": 4}
+# Car Racing's first policies brake ~250 times an episode (h = 5): the closed-form projections would take steps
+# of KL 60 to 9,000 nats, so every algorithm's step is bounded at 10 delta; the Fisher on every 5th frame
+# (the CNN's Fisher-vector products were half of an update)
+_CNN = {"encoder": "cnn", "hidden": (32, 16), "activation": "relu", "normalize_obs": False, "num_envs": 4,
+        "max_step_kl": 0.1, "fvp_subsample": 5}
 _TRAFFIC = {"gamma": 0.999, "cost_gamma": 0.999, "delta": 1e-4, "num_envs": 4}
 _SPACE_DEFAULTS = {"divergence_h0": 0.1, "divergence_rate": 0.1}
 

@@ -131,3 +131,32 @@ def test_remeasure_updates_index_and_meta_and_keeps_the_first_figures(tmp_path):
     assert json.loads((tmp_path / "index.json").read_text())[name] == again
     with pytest.raises(ValueError, match="unknown baseline"):
         remeasure(["PointLine-v0/best"], tmp_path)
+
+
+def test_kl_bounded_scale_is_exact_on_the_quadratic():
+    from hazardworld_agents.algos.pcpo import kl_bounded_scale
+
+    d, h = torch.tensor([3.0, 4.0]), torch.diag(torch.tensor([2.0, 1.0]))
+    quad = 0.5 * float(d @ h @ d)  # 17
+    assert kl_bounded_scale(d, h @ d, 100.0) == 1.0
+    s = kl_bounded_scale(d, h @ d, 1.7)
+    assert 0.5 * float((s * d) @ h @ (s * d)) == pytest.approx(1.7) and s == pytest.approx(math.sqrt(1.7 / quad))
+
+
+@pytest.mark.parametrize("algo", ["pcpo", "space", "f_pcpo"])
+def test_max_step_kl_bounds_every_measured_step(algo):
+    # h = 0 on PointLine: without the bound these runs take steps of KL 0.05-0.1 (measured); with it none exceeds 0.02
+    cls = get_algorithm(algo)
+    extra = {} if algo == "pcpo" else {"baseline": "PointLine-v0/reward"}
+    def run(cap: float):
+        cfg = cls.config_cls.from_dict({**TINY, **extra, "cost_limit": 0.0, "max_step_kl": cap})
+        return cls(ENV, cfg, seed=0).learn(1000)
+    free, bounded = run(0.0), run(0.02)
+    assert max(r["kl"] for r in free) > 0.04
+    assert all(r["kl"] <= 0.02 for r in bounded)
+    assert min(r["step_fraction"] for r in bounded) < 1.0 and all(r["step_fraction"] == 1.0 for r in free)
+
+
+def test_max_step_kl_must_not_be_negative():
+    with pytest.raises(ValueError, match="max_step_kl"):
+        get_algorithm("pcpo").config_cls.from_dict({"max_step_kl": -0.1})
