@@ -20,6 +20,16 @@ POLCO's fast configuration is also timed with its encoder as first written (`leg
 one-hot and torch's own convolution derivatives), alternating with the current one iteration by iteration
 on the same agent, so that a change of load hits both alike; `ratio_polco_encoder_current_over_legacy` is
 what the channels-last encoder and `core.conv_grad` gain. `--polco-only` times just POLCO's iterations.
+The same alternation also runs the code as session 6 found it (`session_start_code`: one interpreter call per
+new episode, per-spec masks, the encoder's one-hot planes rebuilt on every pass, the cost gradient's own forward
+pass): `ratio_polco_current_over_session_start` (per wall second, and `_cpu` per CPU second, the steadier one
+while other jobs share the cores) is what those exact levers gain.
+
+    --breakdown  POLCO's fast iteration split into rollout (actor forward, env step: base env, episode start
+                 i.e. parsing, masks, observation; critic values), make_batch, actor step (FVP set-up, FVPs,
+                 cost gradient, evaluate), critics: wall and CPU seconds per iteration (printed; --out: JSON)
+    --levers     the standard configuration beside each of presets.SPEED_OPTIONS (training-configuration
+                 changes, none adopted), alternating on one agent
 """
 
 from __future__ import annotations
@@ -29,7 +39,8 @@ import json
 import os
 import statistics
 import time
-from collections.abc import Iterator
+from collections import defaultdict
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
@@ -91,63 +102,333 @@ def legacy_polco_forward(self, obs):
     return torch.cat([feat, emb], dim=1)
 
 
-@contextmanager
-def legacy_polco_encoder() -> Iterator[None]:
-    from hazardworld_agents.polco.policy import PolcoEncoder
+def per_episode_start(self, envs, obs, info):
+    """PolcoObservation._start before session 6 (spec masks only): one interpreter call per new episode."""
+    from hazardworld.constraints.specs import spec_from_json
+    from hazardworld_agents.polco.spec_masks import spec_code
+    from hazardworld_agents.polco.wrapper import K_MAX
 
-    current = PolcoEncoder.forward
-    PolcoEncoder.forward = legacy_polco_forward
+    for i in envs:
+        lines = tuple(t for t in str(obs["mission"][i]).split("\n") if t.strip())[:K_MAX]
+        self.texts[i] = lines
+        self.active[i] = False
+        self.active[i, : len(lines)] = True
+        self.c_hat[i] = 0.0
+        self.h[i] = 0.0
+        self.triggered[i] = False
+        if lines:
+            parsed = [None if j is None else spec_from_json(j) for j in self.interpreter.parse(list(lines))]
+            self.specs[i] = parsed + [None] * (K_MAX - len(parsed))
+            self.active[i, : len(lines)] = [sp is not None for sp in parsed]
+            self.h[i, : len(lines)] = [0.0 if sp is None else float(sp.threshold) for sp in parsed]
+            for k, sp in enumerate(parsed):  # kept up to date so the current code can take over mid-run
+                if sp is not None:
+                    self.codes[i, k] = spec_code(sp)
+    self.state_h[envs] = 0.0
+    self.state_c[envs] = 0.0
+
+
+def per_spec_masks(self, objects):
+    """PolcoObservation._spec_masks before session 6: one pass per (slot, distinct spec)."""
+    from hazardworld_agents.polco.spec_masks import spec_mask, stands_on
+    from hazardworld_agents.polco.wrapper import K_MAX
+
+    self.masks[:] = False
+    for k in range(K_MAX):
+        groups: dict = {}
+        for i in np.flatnonzero(self.active[:, k]):
+            groups.setdefault(self.specs[i][k], []).append(int(i))
+        for spec, rows in groups.items():
+            idx = np.array(rows)
+            self.triggered[idx, k] |= stands_on(spec, objects[idx])
+            self.masks[idx, k] = spec_mask(spec, objects[idx], self.triggered[idx, k])
+
+
+MISSING = object()
+
+
+@contextmanager
+def patched(*changes: tuple[object, str, object]) -> Iterator[None]:
+    """Set (owner, attribute, value) for the block, then restore (or remove) what was there."""
+    saved = [(owner, name, vars(owner).get(name, MISSING)) for owner, name, _ in changes]
     try:
+        for owner, name, value in changes:
+            setattr(owner, name, value)
         yield
     finally:
-        PolcoEncoder.forward = current
+        for owner, name, value in reversed(saved):
+            if value is MISSING:
+                delattr(owner, name)
+            else:
+                setattr(owner, name, value)
 
 
-def paired_steps_per_s(algo, iterations: int) -> tuple[float, float]:
-    """(current, legacy encoder) env steps/s of full iterations of one agent, the two alternating."""
-    for ctx in (nullcontext, legacy_polco_encoder):  # warm-up of both
+def session_start_forward(self, obs):
+    """PolcoEncoder.forward as session 6 found it (planes built inline, no `prepare` stage)."""
+    from hazardworld_agents.polco.policy import observation_planes
+
+    mask_c = obs["mask_c"] if self.use_mask else None
+    mask_b = obs["mask_b"] if self.use_budget else None
+    feat = self.cnn(observation_planes(obs["image"], mask_c, mask_b))
+    h = torch.as_tensor(np.asarray(obs["h_c"])).long()
+    emb = (self.h_embed(h + 1) * (h >= 0)[..., None]).sum(1)
+    if not self.use_h:
+        emb = torch.zeros_like(emb)
+    return torch.cat([feat, emb], dim=1)
+
+
+def session6_changes() -> tuple[tuple[object, str, object], ...]:
+    """What undoes session 6's exact levers: per-episode parsing, per-spec masks, the encoder's input stage
+    rebuilt on every pass, no reuse of the surrogate's forward pass."""
+    from hazardworld_agents.core.policies import FeatureCache
+    from hazardworld_agents.polco.policy import PolcoEncoder
+    from hazardworld_agents.polco.wrapper import PolcoObservation
+
+    return (
+        (PolcoObservation, "_start", per_episode_start),
+        (PolcoObservation, "_spec_masks", per_spec_masks),
+        (PolcoEncoder, "forward", session_start_forward),
+        (PolcoEncoder, "prepare", None),  # not callable: FeatureCache encodes every pass from the observations
+        (FeatureCache, "remember", lambda self: self),
+    )
+
+
+@contextmanager
+def session_start_code() -> Iterator[None]:
+    """The code as session 6 found it (the baseline of its same-run ratio)."""
+    with patched(*session6_changes()):
+        yield
+
+
+@contextmanager
+def legacy_polco_encoder() -> Iterator[None]:
+    """The code before session 5: also the encoder's NCHW one-hot and torch's own convolution derivatives."""
+    from hazardworld_agents.polco.policy import PolcoEncoder
+
+    with patched(*session6_changes()), patched((PolcoEncoder, "forward", legacy_polco_forward)):
+        yield
+
+
+def paired_steps_per_s(algo, iterations: int, arms: dict[str, Callable]) -> dict[str, dict[str, float]]:
+    """Env steps per wall second and per CPU second of full iterations of one agent under each arm (a context
+    manager factory), the arms alternating iteration by iteration so that a change of load hits all alike."""
+    for ctx in arms.values():  # warm-up of each
         with ctx():
             algo.train_iteration()
-    spent = {nullcontext: [0.0, 0], legacy_polco_encoder: [0.0, 0]}
+    spent = {name: [0.0, 0.0, 0] for name in arms}
     for _ in range(iterations):
-        for ctx, acc in spent.items():
+        for name, ctx in arms.items():
             with ctx():
-                t0, n0 = time.perf_counter(), algo.collector.env_steps
+                t0, c0, n0 = time.perf_counter(), time.process_time(), algo.collector.env_steps
                 algo.train_iteration()
+                acc = spent[name]
                 acc[0] += time.perf_counter() - t0
-                acc[1] += algo.collector.env_steps - n0
-    return tuple(n / t for t, n in spent.values())
+                acc[1] += time.process_time() - c0
+                acc[2] += algo.collector.env_steps - n0
+    return {name: {"wall": n / t, "cpu": n / c} for name, (t, c, n) in spent.items()}
 
 
 def polco_iterations(batch: int, iterations: int, threads: int = 1) -> dict[str, float]:
+    from hazardworld_agents.polco.presets import get_preset
+    from hazardworld_agents.polco.train import AgentConfig, build_agent
+
+    cfg = AgentConfig(interpreter="polco-lstm", preset="quick")
+    algo, env = build_agent(cfg, preset=get_preset("quick").with_overrides(steps_per_update=batch, **OLD,
+                                                                           critic_epochs=5))
+    torch.set_num_threads(threads)  # the presets keep the algorithms' default of one thread
+    out = {"old": iteration_steps_per_s(algo, iterations)}
+    env.close()
+    algo, env = build_polco_fast(batch, threads)
+    arms = {"fast": nullcontext, "fast_session_start": session_start_code, "fast_legacy_encoder": legacy_polco_encoder}
+    paired = paired_steps_per_s(algo, iterations, arms)
+    env.close()
+    for name, r in paired.items():
+        out[name], out[f"{name}_per_cpu_s"] = r["wall"], r["cpu"]
+    return out
+
+
+class Breakdown:
+    """Wall and CPU seconds per part of a training iteration, from timing wrappers on one agent's methods.
+
+    Parts nest (a parent's time includes its children's); `split` adds each parent's remainder as `.other`.
+    CPU time is the process's (all torch threads), so it stays meaningful when other jobs share the cores.
+    """
+
+    # (label, parent): the tree printed by `split`
+    PARTS = (
+        ("rollout", None), ("rollout.actor_forward", "rollout"), ("rollout.env_step", "rollout"),
+        ("rollout.env_step.base_env", "rollout.env_step"), ("rollout.env_step.episode_start", "rollout.env_step"),
+        ("rollout.env_step.masks", "rollout.env_step"), ("rollout.env_step.observation", "rollout.env_step"),
+        ("rollout.critic_values", "rollout"),
+        ("make_batch", None),
+        ("actor_step", None), ("actor_step.fvp_setup", "actor_step"), ("actor_step.fvps", "actor_step"),
+        ("actor_step.cost_gradient", "actor_step"), ("actor_step.evaluate", "actor_step"),
+        ("critics", None), ("after_update", None),
+    )
+
+    def __init__(self) -> None:
+        self.wall: dict[str, float] = defaultdict(float)
+        self.cpu: dict[str, float] = defaultdict(float)
+        self.calls: dict[str, int] = defaultdict(int)
+        self.iterations = 0
+        self._undo: list[Callable[[], None]] = []
+
+    def timed(self, label: str, fn: Callable) -> Callable:
+        def run(*args, **kwargs):
+            t0, c0 = time.perf_counter(), time.process_time()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                self.wall[label] += time.perf_counter() - t0
+                self.cpu[label] += time.process_time() - c0
+                self.calls[label] += 1
+
+        return run
+
+    def patch(self, obj, name: str, label: str) -> None:
+        """Time obj.name (an instance attribute shadowing the method, removed again by `close`)."""
+        had = name in vars(obj)
+        old = vars(obj).get(name)
+        if had:
+            fn = old
+        else:  # looked up on each call, so that a class-level patch (session_start_code) still takes effect
+
+            def fn(*args, **kwargs):
+                return getattr(type(obj), name)(obj, *args, **kwargs)
+
+        setattr(obj, name, self.timed(label, fn))
+        self._undo.append(lambda: setattr(obj, name, old) if had else delattr(obj, name))
+
+    @contextmanager
+    def attach(self, algo, env) -> Iterator[Breakdown]:
+        from hazardworld_agents.algos import natural_pg
+
+        self.patch(algo.collector, "collect", "rollout")
+        self.patch(algo.actor, "dist", "rollout.actor_forward")
+        self.patch(algo.collector, "_fill_values", "rollout.critic_values")
+        self.patch(env, "step", "rollout.env_step")
+        self.patch(env.env, "step", "rollout.env_step.base_env")
+        for name, label in (("_start", "episode_start"), ("_predict_masks", "masks"), ("_observation", "observation")):
+            if hasattr(env, name):  # the mask bookkeeping of POLCO's wrapper
+                self.patch(env, name, f"rollout.env_step.{label}")
+        self.patch(algo, "make_batch", "make_batch")
+        self.patch(algo, "_update_actor", "actor_step")
+        self.patch(algo, "_update_critics", "critics")
+        self.patch(algo, "_after_update", "after_update")
+        if hasattr(algo, "linearised_constraint"):
+            self.patch(algo, "linearised_constraint", "actor_step.cost_gradient")
+        self.patch(algo, "evaluate", "actor_step.evaluate")
+        make_fvp = natural_pg.make_fvp
+
+        def timed_make_fvp(*args, **kwargs):
+            return self.timed("actor_step.fvps", self.timed("actor_step.fvp_setup", make_fvp)(*args, **kwargs))
+
+        natural_pg.make_fvp = timed_make_fvp
+        self._undo.append(lambda: setattr(natural_pg, "make_fvp", make_fvp))
+        try:
+            yield self
+        finally:
+            while self._undo:
+                self._undo.pop()()
+
+    def split(self) -> dict[str, dict[str, float]]:
+        """Per part: wall and CPU seconds per iteration, share of the iteration's CPU, calls per iteration."""
+        n = max(self.iterations, 1)
+        total_cpu = sum(self.cpu[k] for k, parent in self.PARTS if parent is None)
+        total_wall = sum(self.wall[k] for k, parent in self.PARTS if parent is None)
+        out: dict[str, dict[str, float]] = {}
+        for label, _ in self.PARTS:
+            kids = [k for k, p in self.PARTS if p == label]
+            rows = [(label, self.wall[label], self.cpu[label], self.calls[label])]
+            if kids:
+                rows.append((f"{label}.other", self.wall[label] - sum(self.wall[k] for k in kids),
+                             self.cpu[label] - sum(self.cpu[k] for k in kids), 0))
+            for key, wall, cpu, calls in rows:
+                out[key] = {"wall_s": wall / n, "cpu_s": cpu / n, "cpu_share": cpu / max(total_cpu, 1e-12),
+                            "calls": calls / n}
+        out["iteration"] = {"wall_s": total_wall / n, "cpu_s": total_cpu / n, "cpu_share": 1.0, "calls": 1.0}
+        return out
+
+
+def print_split(split: dict[str, dict[str, float]], title: str) -> None:
+    print(f"-- {title}: seconds per iteration (wall / CPU), share of CPU, calls")
+    for key, r in split.items():
+        depth = key.count(".")
+        print(f"{'  ' * depth}{key.rsplit('.', 1)[-1]:<{28 - 2 * depth}} {r['wall_s']:7.3f} {r['cpu_s']:7.3f}"
+              f"  {100 * r['cpu_share']:5.1f}%  {r['calls']:6.1f}")
+
+
+def polco_breakdown(batch: int, iterations: int, threads: int = 1) -> dict[str, dict[str, dict[str, float]]]:
+    """The fast POLCO configuration's iteration split into its parts, for the current code and the code as
+    session 6 found it, alternating iterations on one agent (after one untimed warm-up of each)."""
+    algo, env = build_polco_fast(batch, threads)
+    arms = {"current": nullcontext, "session_start": session_start_code}
+    for ctx in arms.values():
+        with ctx():
+            algo.train_iteration()
+    splits = {name: Breakdown() for name in arms}
+    for _ in range(iterations):
+        for name, ctx in arms.items():
+            bd = splits[name]
+            with ctx(), bd.attach(algo, env):
+                algo.train_iteration()
+            bd.iterations += 1
+    env.close()
+    return {name: bd.split() for name, bd in splits.items()}
+
+
+def build_polco_fast(batch: int, threads: int, **overrides):
+    """POLCO stage 2 as `polco_iterations` times it: the standard preset, parsed-spec masks."""
     from hazardworld_agents.polco import available_interpreters
     from hazardworld_agents.polco.presets import get_preset
     from hazardworld_agents.polco.train import AgentConfig, build_agent
 
-    out = {}
-    fast_reader = "polco-minilm-ft" if "polco-minilm-ft" in available_interpreters() else "polco-lstm"
-    runs = (
-        ("old", AgentConfig(interpreter="polco-lstm", preset="quick"), {**OLD, "critic_epochs": 5}),
-        ("fast", AgentConfig(interpreter=fast_reader, mask_source="spec", preset="standard"), FAST),
-    )
-    for name, cfg, kw in runs:
-        preset = get_preset(cfg.preset).with_overrides(steps_per_update=batch, **kw)
-        algo, env = build_agent(cfg, preset=preset)
-        torch.set_num_threads(threads)  # the presets keep the algorithms' default of one thread
-        if name == "fast":
-            out["fast"], out["fast_legacy_encoder"] = paired_steps_per_s(algo, iterations)
-        else:
-            out[name] = iteration_steps_per_s(algo, iterations)
-        env.close()
-    return out
+    reader = "polco-minilm-ft" if "polco-minilm-ft" in available_interpreters() else "polco-lstm"
+    cfg = AgentConfig(interpreter=reader, mask_source="spec", preset="standard")
+    algo, env = build_agent(cfg, preset=get_preset("standard").with_overrides(steps_per_update=batch, **overrides))
+    torch.set_num_threads(threads)
+    return algo, env
+
+
+@contextmanager
+def config_overrides(algo, **changes) -> Iterator[None]:
+    """The algorithm's config with `changes` for the block (training-configuration levers, same agent)."""
+    saved = algo.config
+    algo.config = saved.replace(**changes)
+    try:
+        yield
+    finally:
+        algo.config = saved
+
+
+def polco_levers(batch: int, iterations: int, threads: int = 1) -> dict[str, dict[str, float]]:
+    """Each of the presets' SPEED_OPTIONS against `standard`, alternating iterations on one agent."""
+    from functools import partial
+
+    from hazardworld_agents.polco.presets import SPEED_OPTIONS
+
+    algo, env = build_polco_fast(batch, threads)
+    arms = {"standard": nullcontext, **{k: partial(config_overrides, algo, **v) for k, v in SPEED_OPTIONS.items()}}
+    paired = paired_steps_per_s(algo, iterations, arms)
+    env.close()
+    base = paired["standard"]
+    return {k: {**r, "ratio_wall": r["wall"] / base["wall"], "ratio_cpu": r["cpu"] / base["cpu"]}
+            for k, r in paired.items()}
 
 
 def polco_figures(polco_it: dict[str, float]) -> dict[str, float]:
     return {
         "polco_iteration_old_steps_per_s": polco_it["old"],
         "polco_iteration_fast_steps_per_s": polco_it["fast"],
+        "polco_iteration_fast_session_start_steps_per_s": polco_it["fast_session_start"],
         "polco_iteration_fast_legacy_encoder_steps_per_s": polco_it["fast_legacy_encoder"],
+        "polco_iteration_fast_steps_per_cpu_s": polco_it["fast_per_cpu_s"],
+        "polco_iteration_fast_session_start_steps_per_cpu_s": polco_it["fast_session_start_per_cpu_s"],
         "ratio_polco_fast_over_old": polco_it["fast"] / polco_it["old"],
+        # session 6's exact levers, same run, alternating on one agent (per wall second and per CPU second)
+        "ratio_polco_current_over_session_start": polco_it["fast"] / polco_it["fast_session_start"],
+        "ratio_polco_current_over_session_start_cpu": polco_it["fast_per_cpu_s"]
+        / polco_it["fast_session_start_per_cpu_s"],
         "ratio_polco_encoder_current_over_legacy": polco_it["fast"] / polco_it["fast_legacy_encoder"],
     }
 
@@ -171,7 +452,34 @@ def main() -> None:
     ap.add_argument("--out", help="also write the figures as JSON here")
     ap.add_argument("--iterations", type=int, default=3, help="timed full iterations per configuration")
     ap.add_argument("--polco-only", action="store_true", help="time only POLCO's full iterations")
+    ap.add_argument("--breakdown", action="store_true",
+                    help="split POLCO's fast iteration into rollout / make_batch / actor step / FVPs / critics / "
+                    "mask bookkeeping (printed, and saved to --out as JSON)")
+    ap.add_argument("--levers", action="store_true",
+                    help="time POLCO's standard configuration beside each of presets.SPEED_OPTIONS (training-"
+                    "configuration changes), alternating on one agent")
     args = ap.parse_args()
+    if args.levers:
+        levers = polco_levers(args.batch, args.iterations, args.threads)
+        for k, r in levers.items():
+            print(f"{k:<20} {r['wall']:8.0f} steps/s  {r['cpu']:8.0f} steps/CPU-s  ratio {r['ratio_wall']:.2f} "
+                  f"(wall) {r['ratio_cpu']:.2f} (CPU)")
+        if args.out:
+            res = {"batch_transitions": args.batch, "torch_threads": args.threads, "levers": levers,
+                   "load_average_1min": os.getloadavg()[0]}
+            write_text_atomic(args.out, json.dumps(res, indent=2) + "\n")
+        return
+    if args.breakdown:
+        split = polco_breakdown(args.batch, args.iterations, args.threads)
+        for name, part in split.items():
+            print_split(part, f"POLCO fast iteration ({name} code), batch {args.batch}, {args.threads} thread(s)")
+        ratio = split["session_start"]["iteration"]["cpu_s"] / split["current"]["iteration"]["cpu_s"]
+        print(f"CPU seconds per iteration, session start / current: {ratio:.3f}")
+        res = {"batch_transitions": args.batch, "torch_threads": args.threads, "breakdown": split,
+               "load_average_1min": os.getloadavg()[0]}
+        if args.out:
+            write_text_atomic(args.out, json.dumps(res, indent=2) + "\n")
+        return
     if args.polco_only:
         polco_it = polco_iterations(args.batch, args.iterations, args.threads)
         res = {"batch_transitions": args.batch, "torch_threads": args.threads, **polco_figures(polco_it)}

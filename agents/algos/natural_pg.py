@@ -49,14 +49,19 @@ class NaturalPG(PolicyGradient):
     def _update_actor(self, batch: Batch, stats: EpisodeStats) -> dict[str, float]:
         adv = self._actor_advantage(batch, stats)
         params = trainable(self.actor)
+        k = self.config.fvp_subsample
+        subsample = k > 1 and len(batch) >= 2 * k
         features = FeatureCache(self.actor.encoder, batch.obs)
+        if subsample:
+            # the cost gradient at theta (CPO, PCPO) reuses this pass and its retained graph; not when the FVPs
+            # differentiate the same graph, which that gradient's backward frees
+            features.remember()
         dist = self.actor.dist_from_features(features())
         old = self.actor.detach_dist(dist)
         ratio = torch.exp(self.actor.log_prob(dist, batch.actions) - batch.logp_old)
         surr = (ratio * adv).mean()
         g = flat_grad(surr, params, retain_graph=True)
-        k = self.config.fvp_subsample
-        if k > 1 and len(batch) >= 2 * k:
+        if subsample:
             sub = self.actor.dist_from_features(features(np.arange(0, len(batch), k)))
             kl = self.actor.kl(self.actor.detach_dist(sub), sub).mean()
         else:

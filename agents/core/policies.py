@@ -157,17 +157,47 @@ def vars_equal(a: nn.Module, b: nn.Module) -> bool:
 
 class FeatureCache:
     """Encoder output for a fixed observation batch, computed once when the encoder has no trainable parameters
-    (the default encoders), recomputed on every call otherwise (learned encoders, e.g. POLCO's)."""
+    (the default encoders), recomputed on every call otherwise (learned encoders, e.g. POLCO's).
+
+    A learned encoder with a ``prepare(obs) -> dict of tensors`` and ``from_prepared(dict)`` pair has its
+    parameter-free input stage (POLCO's one-hot planes) built once per batch and gathered per call.
+    `remember()` keeps the next full-batch output for one later full-batch call at unchanged parameters (the
+    natural-gradient methods' cost gradient at theta): the caller keeps the graph alive until then.
+    """
 
     def __init__(self, encoder: nn.Module, obs: Obs) -> None:
         self.encoder, self.obs = encoder, obs
         self.fixed = None
+        self.prepared = None
+        self._remember = False
+        self._kept: tuple[tuple[int, ...], torch.Tensor] | None = None
         if not has_parameters(encoder):
             with torch.no_grad():
                 self.fixed = encoder(obs)
+        elif callable(getattr(encoder, "prepare", None)) and callable(getattr(encoder, "from_prepared", None)):
+            self.prepared = encoder.prepare(obs)
+
+    def remember(self) -> FeatureCache:
+        self._remember = True
+        return self
+
+    def _versions(self) -> tuple[int, ...]:
+        return tuple(p._version for p in self.encoder.parameters())
 
     def __call__(self, idx=None) -> torch.Tensor:
         if self.fixed is not None:
             return self.fixed if idx is None else self.fixed[idx]
-        obs = self.obs if idx is None else {k: v[idx] for k, v in self.obs.items()}
-        return self.encoder(obs)
+        if idx is None and self._kept is not None:
+            versions, out = self._kept
+            self._kept = None  # handed out once: the caller's backward may free its graph
+            if versions == self._versions():
+                return out
+        if self.prepared is not None:
+            part = self.prepared if idx is None else {k: v[idx] for k, v in self.prepared.items()}
+            out = self.encoder.from_prepared(part)
+        else:
+            out = self.encoder(self.obs if idx is None else {k: v[idx] for k, v in self.obs.items()})
+        if idx is None and self._remember:
+            self._remember = False
+            self._kept = (self._versions(), out)
+        return out

@@ -108,10 +108,20 @@ class PolcoEncoder(nn.Module):
         self.out_dim = feat_dim + h_dim
 
     def forward(self, obs: Mapping[str, Any]) -> torch.Tensor:
+        return self.from_prepared(self.prepare(obs))
+
+    def prepare(self, obs: Mapping[str, Any]) -> dict[str, torch.Tensor]:
+        """The parameter-free input stage: (B, 7, 7, C) planes (channels-last storage) and (B, K) h_C indices.
+
+        Row-gathering these reuses one batch's planes across minibatches (`core.policies.FeatureCache`)."""
         mask_c = obs["mask_c"] if self.use_mask else None  # None: the plane stays zero (the ablations)
         mask_b = obs["mask_b"] if self.use_budget else None
-        feat = self.cnn(observation_planes(obs["image"], mask_c, mask_b))
-        h = torch.as_tensor(np.asarray(obs["h_c"])).long()
+        planes = observation_planes(obs["image"], mask_c, mask_b).permute(0, 2, 3, 1)  # the (B, 7, 7, C) storage
+        return {"planes": planes, "h": torch.as_tensor(np.asarray(obs["h_c"])).long()}
+
+    def from_prepared(self, prepared: Mapping[str, torch.Tensor]) -> torch.Tensor:
+        feat = self.cnn(prepared["planes"].permute(0, 3, 1, 2))
+        h = prepared["h"]
         emb = (self.h_embed(h + 1) * (h >= 0)[..., None]).sum(1)  # constraints' embeddings added
         if not self.use_h:
             emb = torch.zeros_like(emb)

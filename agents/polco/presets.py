@@ -111,6 +111,26 @@ PRESETS: dict[str, Preset] = {
 }
 
 
+# Configuration levers on the `standard` preset measured for issue 13's learner speed (benchmarks/update_speed.py
+# --levers). None is adopted: each changes what training does (not the network), so the choice is the user's.
+SPEED_OPTIONS: dict[str, dict[str, Any]] = {
+    "critic-epochs-2": {"critic_epochs": 2},
+    "critic-epochs-1": {"critic_epochs": 1},
+    "critic-batch-4096": {"critic_batch_size": 4096},
+    "fvp-subsample-10": {"fvp_subsample": 10},
+    "fvp-subsample-20": {"fvp_subsample": 20},
+    "lean": {"critic_epochs": 2, "fvp_subsample": 10},
+}
+
+
+def speed_option(name: str, preset: str = "standard") -> Preset:
+    """`preset` with the named SPEED_OPTIONS overrides (its name gains the option's, e.g. standard+lean)."""
+    if name not in SPEED_OPTIONS:
+        raise ValueError(f"unknown speed option {name!r}; valid: {', '.join(SPEED_OPTIONS)}")
+    base = get_preset(preset)
+    return base.with_overrides(name=f"{base.name}+{name}", **SPEED_OPTIONS[name])
+
+
 def get_preset(name: str) -> Preset:
     if name not in PRESETS:
         raise ValueError(f"unknown preset {name!r}; valid: {', '.join(PRESETS)}")

@@ -47,3 +47,41 @@ def stands_on(spec: Spec, objects: np.ndarray) -> np.ndarray:
     if not isinstance(spec, Sequential):
         return np.zeros(len(objects), dtype=bool)
     return objects[:, CENTRE, CENTRE] == TILE[spec.trigger]
+
+
+# Vectorised form (issue 13): every active (env, slot) in one pass, each spec as a row of integer codes.
+BUDGETARY, RELATIONAL, SEQUENTIAL = 0, 1, 2
+NO_TILE = -1  # never equals an object index
+CODE_WIDTH = 5  # kind, entity tile, trigger tile, distance, order is "after"
+
+
+def spec_code(spec: Spec) -> np.ndarray:
+    """(5,) int64 codes of `spec`: kind, entity tile, trigger tile (NO_TILE unless sequential), distance, after."""
+    if isinstance(spec, Budgetary):
+        return np.array([BUDGETARY, TILE[spec.entity], NO_TILE, 0, 0])
+    if isinstance(spec, Relational):
+        return np.array([RELATIONAL, TILE[spec.entity], NO_TILE, int(spec.distance), 0])
+    if isinstance(spec, Sequential):
+        return np.array([SEQUENTIAL, TILE[spec.entity], TILE[spec.trigger], 0, int(spec.order == "after")])
+    raise ValueError(f"unknown spec {spec!r}")
+
+
+def coded_masks(codes: np.ndarray, objects: np.ndarray, triggered: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`stands_on` then `spec_mask` for M specs at once: codes (M, 5), objects (M, 7, 7), triggered (M,)
+    -> (masks (M, 7, 7) bool, updated trigger flags (M,))."""
+    kind, entity, trigger, distance, after = np.asarray(codes).T
+    triggered = triggered | ((kind == SEQUENTIAL) & (objects[:, CENTRE, CENTRE] == trigger))
+    cells = objects == entity[:, None, None]
+    out = cells.copy()
+    rel = np.flatnonzero(kind == RELATIONAL)
+    if len(rel):
+        grown, d = cells[rel], distance[rel]
+        for step in range(1, int(d.max(initial=0)) + 1):  # one ring at a time; rows stop at their own distance
+            grown = np.where((d >= step)[:, None, None], dilate(grown, 1), grown)
+        obj = objects[rel]
+        out[rel] = grown & (obj != WALL) & (obj != UNSEEN)
+    seq = np.flatnonzero(kind == SEQUENTIAL)
+    if len(seq):
+        forbidden = np.where(after[seq] == 1, triggered[seq], ~triggered[seq])
+        out[seq] = cells[seq] & forbidden[:, None, None]
+    return out, triggered

@@ -29,7 +29,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
 from hazardworld.constraints.specs import Spec, spec_from_json
 from hazardworld_agents.polco.bookkeeping import budget_mask, destination_cells, excess_costs, step_costs
 from hazardworld_agents.polco.interpreter import Interpreter, cell_objects
-from hazardworld_agents.polco.spec_masks import spec_mask, stands_on
+from hazardworld_agents.polco.spec_masks import CODE_WIDTH, coded_masks, spec_code
 
 K_MAX = 3
 MASK_SOURCES: tuple[str, ...] = ("interpreter", "oracle", "spec")
@@ -68,6 +68,7 @@ class PolcoObservation(VectorWrapper):
         if not isinstance(hidden, int):
             hidden = 1
         self.specs: list[list[Spec | None]] = [[None] * K_MAX for _ in range(n)]
+        self.codes = np.zeros((n, K_MAX, CODE_WIDTH), dtype=np.int64)  # spec_code per parsed slot
         self.triggered = np.zeros((n, K_MAX), dtype=bool)
         self.state_h = torch.zeros(n, K_MAX, hidden)
         self.state_c = torch.zeros(n, K_MAX, hidden)
@@ -77,24 +78,38 @@ class PolcoObservation(VectorWrapper):
     # -- per-episode set-up ----------------------------------------------------------------
 
     def _start(self, envs: np.ndarray, obs: Mapping[str, Any], info: Mapping[str, Any]) -> None:
-        """New episodes in `envs`: read their texts, zero C_hat and the interpreter's memory."""
-        for i in envs:
-            lines = tuple(t for t in str(obs["mission"][i]).split("\n") if t.strip())[:K_MAX]
+        """New episodes in `envs`: read their texts, zero C_hat and the interpreter's memory.
+
+        The interpreter reads all the new episodes' texts in one batched call (one per episode was about a
+        seventh of a stage-2 iteration)."""
+        lines_of = [tuple(t for t in str(obs["mission"][i]).split("\n") if t.strip())[:K_MAX] for i in envs]
+        texts = [t for lines in lines_of for t in lines]
+        if self.source == "spec" and texts:
+            read = [None if j is None else spec_from_json(j) for j in self.interpreter.parse(texts)]
+        elif self.source == "interpreter" and texts:
+            read = list(np.clip(np.round(self.interpreter.thresholds(texts)), 0, H_MAX))
+        pos = 0
+        for i, lines in zip(envs, lines_of, strict=True):
+            n = len(lines)
             self.texts[i] = lines
             self.active[i] = False
-            self.active[i, : len(lines)] = True
+            self.active[i, :n] = True
             self.c_hat[i] = 0.0
             self.h[i] = 0.0
             self.triggered[i] = False
             if self.source == "spec" and lines:
-                parsed = [None if j is None else spec_from_json(j) for j in self.interpreter.parse(list(lines))]
-                self.specs[i] = parsed + [None] * (K_MAX - len(parsed))
-                self.active[i, : len(lines)] = [sp is not None for sp in parsed]  # an invalid text costs nothing
-                self.h[i, : len(lines)] = [0.0 if sp is None else float(sp.threshold) for sp in parsed]
+                parsed = read[pos : pos + n]
+                self.specs[i] = parsed + [None] * (K_MAX - n)
+                self.active[i, :n] = [sp is not None for sp in parsed]  # an invalid text costs nothing
+                self.h[i, :n] = [0.0 if sp is None else float(sp.threshold) for sp in parsed]
+                for k, sp in enumerate(parsed):
+                    if sp is not None:
+                        self.codes[i, k] = spec_code(sp)
             elif self.source == "interpreter" and lines:
-                self.h[i, : len(lines)] = np.clip(np.round(self.interpreter.thresholds(list(lines))), 0, H_MAX)
+                self.h[i, :n] = read[pos : pos + n]
             elif lines:
-                self.h[i, : len(lines)] = np.asarray(info["budgets"][i], dtype=np.float64).reshape(-1)[: len(lines)]
+                self.h[i, :n] = np.asarray(info["budgets"][i], dtype=np.float64).reshape(-1)[:n]
+            pos += n
         self.state_h[envs] = 0.0
         self.state_c[envs] = 0.0
 
@@ -125,16 +140,14 @@ class PolcoObservation(VectorWrapper):
         self.masks[env_idx, slot] = (logits[0] > 0).numpy()
 
     def _spec_masks(self, objects: np.ndarray) -> None:
-        """Trigger flags from what each agent stands on now, then each slot's mask from its spec."""
+        """Trigger flags from what each agent stands on now, then each slot's mask from its spec (all active
+        slots in one vectorised pass)."""
         self.masks[:] = False
-        for k in range(K_MAX):
-            groups: dict[Spec, list[int]] = {}
-            for i in np.flatnonzero(self.active[:, k]):
-                groups.setdefault(self.specs[i][k], []).append(int(i))
-            for spec, rows in groups.items():
-                idx = np.array(rows)
-                self.triggered[idx, k] |= stands_on(spec, objects[idx])
-                self.masks[idx, k] = spec_mask(spec, objects[idx], self.triggered[idx, k])
+        env_idx, slot = np.nonzero(self.active)
+        if len(env_idx):
+            masks, triggered = coded_masks(self.codes[env_idx, slot], objects[env_idx], self.triggered[env_idx, slot])
+            self.masks[env_idx, slot] = masks
+            self.triggered[env_idx, slot] = triggered
 
     def _observation(self, obs: Mapping[str, Any]) -> dict[str, Any]:
         out = dict(obs)
