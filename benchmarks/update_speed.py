@@ -233,8 +233,8 @@ def polco_iterations(batch: int, iterations: int, threads: int = 1) -> dict[str,
     from hazardworld_agents.polco.train import AgentConfig, build_agent
 
     cfg = AgentConfig(interpreter="polco-lstm", preset="quick")
-    algo, env = build_agent(cfg, preset=get_preset("quick").with_overrides(steps_per_update=batch, **OLD,
-                                                                           critic_epochs=5))
+    old = {**OLD, "critic_epochs": 5}
+    algo, env = build_agent(cfg, preset=get_preset("quick").with_overrides(steps_per_update=batch, **old))
     torch.set_num_threads(threads)  # the presets keep the algorithms' default of one thread
     out = {"old": iteration_steps_per_s(algo, iterations)}
     env.close()
