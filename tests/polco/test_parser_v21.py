@@ -25,8 +25,8 @@ def test_shipped_small_weights_only_and_trained_on_corpus_2_1(parser):
     assert torch.load(path, weights_only=True)["format"] == "polco-slot-parser-1"
     meta = parser.metadata
     assert meta["name"] == NAME and meta["dataset_version"].startswith("2.1+")
-    train = len(hd.load("grid", split="train"))
-    assert meta["train_texts"]["grid"] + meta["dev_texts"]["grid"] == train  # train split only, dev held back
+    # corpus 2.1's grid train split, dev held back inside it; data 2.2 only added train texts after it
+    assert meta["train_texts"]["grid"] + meta["dev_texts"]["grid"] == 7_609 <= len(hd.load("grid", split="train"))
     assert (meta["epochs"], meta["lr"], meta["batch"]) == (6, 2e-3, 64)  # the 2.0 parser's recipe, unchanged
 
 
