@@ -8,6 +8,11 @@ Modules (all on one text vector from :mod:`hazardworld_agents.polco.text`):
   of each cell's object, a CNN; an LSTM over the per-step CNN summary (so a sequential
   mask can switch on once the trigger has been stood on) is tiled back and a 1x1 head
   gives one logit per cell: the predicted ``info["cost_mask"]``.
+
+``InterpreterConfig.mask_head="latch"`` (session 8) replaces the history LSTM by a latch: the
+tile kinds the agent has stood on so far, read through text-derived attention over the three
+tile kinds (trigger, entity), an order gate and a "sequential" gate, all learned from the mask
+labels; see :meth:`InterpreterNet.mask_logits`. The default ``"lstm"`` is the original net.
 """
 
 from __future__ import annotations
@@ -30,6 +35,8 @@ from hazardworld_agents.polco.text import ENCODERS, make_text_encoder
 VIEW = 7
 NUM_OBJECTS = 16  # minigrid object indices used by the grid are 0..12
 FORMAT = "polco-interpreter-1"
+MASK_HEADS: tuple[str, ...] = ("lstm", "latch")
+LATCH_CHANNELS = 4  # the latch state: stood-on flags of the three tile kinds, and "first frame seen"
 
 
 @dataclass(frozen=True)
@@ -39,10 +46,15 @@ class InterpreterConfig:
     cell_dim: int = 8
     hidden: int = 16
     vocab: tuple[str, ...] = ()
+    mask_head: str = "lstm"  # "lstm" (the original history LSTM) or "latch"
 
     def __post_init__(self) -> None:
         if self.encoder not in ENCODERS:
             raise ValueError(f"unknown text encoder {self.encoder!r}; valid: {', '.join(ENCODERS)}")
+        if self.mask_head not in MASK_HEADS:
+            raise ValueError(f"unknown mask head {self.mask_head!r}; valid: {', '.join(MASK_HEADS)}")
+        if self.mask_head == "latch" and self.hidden < LATCH_CHANNELS:
+            raise ValueError(f"mask head 'latch' keeps its state in h and needs hidden >= {LATCH_CHANNELS}")
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> InterpreterConfig:
@@ -100,8 +112,15 @@ class InterpreterNet(nn.Module):
         self.conv = nn.ModuleList([nn.Conv2d(2 * c.hidden if i == 0 else c.hidden, c.hidden, 3, padding=1)
                                    for i in range(3)])
         self.film = nn.ModuleList([nn.Linear(c.text_dim, 2 * c.hidden) for _ in range(3)])
-        self.history = nn.LSTM(2 * c.hidden + len(COST_TILES) + c.text_dim, c.hidden)
-        self.mask_head = nn.Sequential(nn.Conv2d(4 * c.hidden, c.hidden, 1), nn.ReLU(), nn.Conv2d(c.hidden, 1, 1))
+        if c.mask_head == "lstm":
+            self.history = nn.LSTM(2 * c.hidden + len(COST_TILES) + c.text_dim, c.hidden)
+            self.mask_head = nn.Sequential(nn.Conv2d(4 * c.hidden, c.hidden, 1), nn.ReLU(), nn.Conv2d(c.hidden, 1, 1))
+        else:
+            # budgetary and relational masks need no history: the CNN alone gives their logits
+            self.mask_head = nn.Sequential(nn.Conv2d(3 * c.hidden, c.hidden, 1), nn.ReLU(), nn.Conv2d(c.hidden, 1, 1))
+            # text -> trigger (3) and entity (3) attention over the tile kinds, mode (always, after,
+            # before) and "the mask is the entity's cells" (else the CNN's)
+            self.seq_text = nn.Linear(c.text_dim, 2 * len(COST_TILES) + 4)
 
     # -- text side ----------------------------------------------------------------
 
@@ -122,7 +141,11 @@ class InterpreterNet(nn.Module):
         tv: torch.Tensor,
         state: tuple[torch.Tensor, torch.Tensor] | None = None,
     ) -> tuple[torch.Tensor, tuple[torch.Tensor, torch.Tensor]]:
-        """objects (T, B, 7, 7) long, tv (B, D) -> logits (T, B, 7, 7) and the LSTM state after step T."""
+        """objects (T, B, 7, 7) long, tv (B, D) -> logits (T, B, 7, 7) and the state after step T.
+
+        The state is (h, c), each (1, B, hidden), zeros (or None) at the start of an episode:
+        the history LSTM's, or for the latch head the latch flags in h's first channels.
+        """
         t_len, b = objects.shape[:2]
         cells = self.cell_embed(objects).permute(0, 1, 4, 2, 3)  # T,B,C,7,7
         text = tv[None, :, :, None, None].expand(t_len, b, tv.shape[-1], VIEW, VIEW)
@@ -134,6 +157,9 @@ class InterpreterNet(nn.Module):
         for conv, film in zip(self.conv, self.film, strict=True):
             gamma, beta = film(tv_rep).chunk(2, dim=1)
             feat = torch.relu(conv(feat) * (1 + gamma[..., None, None]) + beta[..., None, None])
+        if self.config.mask_head == "latch":
+            base = self.mask_head(torch.cat([matched, feat], dim=1)).reshape(t_len, b, VIEW, VIEW)
+            return self._latch_logits(objects, tv, base, state)
         # the LSTM sees what the agent stands on (the trigger event) next to the text and a view summary
         standing = dil.reshape(t_len * b, -1, VIEW, VIEW)[:, : len(COST_TILES), VIEW // 2, VIEW // 2]
         summary = torch.cat([feat.mean(dim=(2, 3)), feat[:, :, VIEW // 2, VIEW // 2], standing, tv_rep], dim=1)
@@ -142,13 +168,55 @@ class InterpreterNet(nn.Module):
         logits = self.mask_head(torch.cat([matched, feat, hist], dim=1)).reshape(t_len, b, VIEW, VIEW)
         return logits, state
 
+    def _latch_logits(
+        self,
+        objects: torch.Tensor,
+        tv: torch.Tensor,
+        base: torch.Tensor,
+        state: tuple[torch.Tensor, torch.Tensor] | None,
+    ) -> tuple[torch.Tensor, tuple[torch.Tensor, torch.Tensor]]:
+        """p = s * gate * entity_cells + (1 - s) * sigmoid(base), as logits.
+
+        entity_cells = sum_k a_E[k] * [cell is kind k]; gate = m_always + m_after * latch +
+        m_before * (1 - latch) with m a softmax over the three modes, latch = sum_k a_T[k] * stood_k,
+        where stood_k says whether the agent has stood on tile kind k (the centre cell) in this
+        episode. a_T, a_E, m and s are read from the text vector. "always" covers budgetary masks
+        (the entity's cells); relational ones come from the CNN (``base``, through 1 - s).
+        The env counts a touch on each step, not at reset, so an episode's first frame is skipped.
+        """
+        t_len, b = objects.shape[:2]
+        k = len(COST_TILES)
+        kinds = torch.stack([(objects == c) for c in COST_TILES], dim=-1).float()  # T,B,7,7,3
+        if state is None:
+            prev = tv.new_zeros(b, LATCH_CHANNELS)
+        else:
+            prev = state[0][0, :, :LATCH_CHANNELS]
+        touched = kinds[:, :, VIEW // 2, VIEW // 2]  # T,B,3
+        first = torch.zeros(t_len, b, 1, dtype=tv.dtype)
+        first[0] = 1 - prev[:, k:]
+        stood = torch.maximum(prev[None, :, :k], torch.cummax(touched * (1 - first), dim=0).values)
+        seq = self.seq_text(tv)
+        a_trigger = torch.softmax(seq[:, :k], dim=-1)
+        a_entity = torch.softmax(seq[:, k : 2 * k], dim=-1)
+        mode = torch.softmax(seq[:, 2 * k : 2 * k + 3], dim=-1)  # always, after, before
+        is_seq = torch.sigmoid(seq[:, 2 * k + 3])
+        latch = (stood * a_trigger).sum(-1)  # T,B
+        gate = mode[:, 0] + mode[:, 1] * latch + mode[:, 2] * (1 - latch)
+        entity_cells = (kinds * a_entity[None, :, None, None, :]).sum(-1)  # T,B,7,7
+        s = is_seq[None, :, None, None]
+        p = s * gate[..., None, None] * entity_cells + (1 - s) * torch.sigmoid(base)
+        h = tv.new_zeros(1, b, self.config.hidden)
+        h[0, :, :k] = stood[-1]
+        h[0, :, k] = 1.0
+        return torch.logit(p, eps=1e-6), (h, torch.zeros_like(h))
+
 
 @dataclass
 class MaskState:
     """The interpreter's memory for a batch of (observation stream, text) pairs."""
 
     texts: tuple[str, ...]
-    lstm: tuple[torch.Tensor, torch.Tensor] | None = None
+    lstm: tuple[torch.Tensor, torch.Tensor] | None = None  # mask_logits' state (the latch's, for that head)
 
 
 @dataclass

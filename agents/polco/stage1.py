@@ -10,7 +10,7 @@ spec's threshold, cross-entropy of the parsing head (invalid texts included).
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -42,6 +42,7 @@ class Stage1Config:
     seed: int = 0
     hidden: int = 16
     text_dim: int = 64
+    mask_head: str = "lstm"  # InterpreterConfig.mask_head: "lstm" (original) or "latch"
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Stage1Config:
@@ -79,6 +80,16 @@ def collect_trajectories(
     return Trajectories(objects, masks, index, tuple(specs))
 
 
+def dev_split(
+    texts: Sequence[LabelledText], fraction: float = 0.1, seed: int = 0
+) -> tuple[list[LabelledText], list[LabelledText]]:
+    """(train, dev): a seeded `fraction` of the texts held back, for choosing the iteration count."""
+    order = np.random.default_rng(seed).permutation(len(texts))
+    n_dev = int(round(fraction * len(texts)))
+    dev = set(order[:n_dev].tolist())
+    return [t for i, t in enumerate(texts) if i not in dev], [t for i, t in enumerate(texts) if i in dev]
+
+
 def _texts_by_spec(texts: Sequence[LabelledText], specs: Sequence[Spec]) -> list[list[str]]:
     by = {s: [] for s in specs}
     for t in texts:
@@ -101,8 +112,12 @@ def train_interpreter(
     train_texts: Sequence[LabelledText] | None = None,
     train_traj: Trajectories | None = None,
     progress: bool = True,
+    callback: Callable[[int, InterpreterNet], None] | None = None,
 ) -> tuple[InterpreterNet, dict[str, Any]]:
-    """Train an interpreter; returns the net and a log (losses, seconds, sizes)."""
+    """Train an interpreter; returns the net and a log (losses, seconds, sizes).
+
+    ``callback(iterations_done, net)`` runs every 100 iterations (dev scoring for the iteration count).
+    """
     torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
     start = time.time()
@@ -117,7 +132,8 @@ def train_interpreter(
         raise ValueError("no training text matches any trajectory spec")
     vocab = build_vocab(t.text for t in texts) if config.encoder == "lstm" else ()
     net = InterpreterNet(
-        InterpreterConfig(encoder=config.encoder, text_dim=config.text_dim, hidden=config.hidden, vocab=tuple(vocab))
+        InterpreterConfig(encoder=config.encoder, text_dim=config.text_dim, hidden=config.hidden, vocab=tuple(vocab),
+                          mask_head=config.mask_head)
     )
     opt = torch.optim.Adam([p for p in net.parameters() if p.requires_grad], lr=config.lr)
     labels_all = label_arrays([t.spec for t in texts])
@@ -149,6 +165,10 @@ def train_interpreter(
                                         (("mask_bce", mask_loss), ("parse_ce", p_loss), ("h_mse", h_loss))}}
             log.append(row)
             bar.set_postfix(mask=f"{row['mask_bce']:.3f}", parse=f"{row['parse_ce']:.3f}")
+        if callback is not None and (it + 1) % 100 == 0:
+            net.eval()
+            callback(it + 1, net)
+            net.train()
     info = {
         "seconds": time.time() - start,
         "train_texts": len(texts),
