@@ -27,7 +27,9 @@ def load_interpreter(
     """A shipped interpreter by name, or a checkpoint file by path; no network needed.
 
     ``polco-lstm`` and ``polco-minilm`` are the research's interpreters (grid only, with learned mask
-    heads); ``polco-minilm-ft`` is the fine-tuned slot parser (grid and robot, `env` picks the heads).
+    heads); ``polco-lstm-seq`` is polco-lstm's design with the latch mask head, trained on corpus 2.1
+    (RESULTS.md, "Learned mask heads, session 8"); ``polco-minilm-ft`` is the fine-tuned slot parser
+    (grid and robot, `env` picks the heads).
     `precision` is the slot parser's arithmetic: "fp32" parses as the trained model does, "bf16"
     about 3x faster on CPUs with AMX or AVX-512-BF16, agreeing on 99.8-99.9% of test texts
     (benchmarks/results/parser_throughput.json). Either runs on one torch thread per call;
