@@ -27,7 +27,7 @@ def load_interpreter(
     """A shipped interpreter by name, or a checkpoint file by path; no network needed.
 
     ``polco-lstm`` and ``polco-minilm`` are the research's interpreters (grid only, with learned mask
-    heads); ``polco-lstm-seq`` is polco-lstm's design with the latch mask head, trained on corpus 2.1
+    heads); ``polco-lstm-seq`` is polco-lstm's design with the latch mask head, trained on corpus 2.2
     (RESULTS.md, "Learned mask heads, session 8"); ``polco-minilm-ft`` is the fine-tuned slot parser
     (grid and robot, `env` picks the heads).
     `precision` is the slot parser's arithmetic: "fp32" parses as the trained model does, "bf16"
