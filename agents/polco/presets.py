@@ -40,6 +40,8 @@ class Preset:
     critic_epochs: int = 5
     critic_batch_size: int = 1024
     fvp_subsample: int = 1  # Fisher-vector products on every k-th transition
+    # PCPO agents: each step's KL at most this many times the update's trust region (0: the closed form, unbounded)
+    step_kl_bound: float = 0.0
     transfer_updates: int = 500  # fine-tuning updates in the transfer protocol
     eval_episodes: int = 300  # per protocol
 
@@ -48,6 +50,8 @@ class Preset:
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 0 or (v == 0 and name != "transfer_updates"):
                 raise ValueError(f"preset {name} must be a positive int, got {v!r}")
+        if not self.step_kl_bound >= 0:
+            raise ValueError(f"preset step_kl_bound must be >= 0 (0: no bound), got {self.step_kl_bound!r}")
         if self.delta_final is not None and not 0 < self.delta_final <= self.delta:
             raise ValueError(f"preset delta_final must be in (0, delta={self.delta}], got {self.delta_final!r}")
 

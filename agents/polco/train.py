@@ -192,7 +192,10 @@ def run_updates(algo, preset: Preset, run_dir: Path, label: str, progress: bool 
     try:
         for k in bar:
             if hasattr(algo.config, "delta"):
-                algo.config = algo.config.replace(delta=preset.delta_at(k))
+                changes = {"delta": preset.delta_at(k)}
+                if hasattr(algo.config, "max_step_kl"):  # the PCPO agents: the bound follows the schedule
+                    changes["max_step_kl"] = preset.step_kl_bound * changes["delta"]
+                algo.config = algo.config.replace(**changes)
             row = {**algo.train_iteration(), "delta": getattr(algo.config, "delta", float("nan"))}
             log.log(row)
             bar.set_postfix(J_R=f"{row['J_R']:.2f}", J_C=f"{row['J_C_true']:.2f}", excess=f"{row['J_C']:.2f}")

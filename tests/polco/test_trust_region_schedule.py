@@ -67,3 +67,19 @@ def test_ppo_lagrangian_minibatch_passes_are_recorded(agent, passes, tmp_path):
     train(AgentConfig(agent=agent, preset="smoke"), tmp_path, progress=False)
     algo = json.loads((tmp_path / "config.json").read_text())["algorithm_config"]
     assert (algo["epochs"], algo["batch_size"]) == passes
+
+
+def test_step_kl_bound_follows_the_schedule(tmp_path):
+    """step_kl_bound caps each PCPO step's measured KL at bound x the update's trust region (0: unbounded)."""
+    def kl_over_delta(bound: float) -> list[float]:
+        preset = replace(get_preset("smoke"), updates=3, delta=1e-2, delta_final=1e-3, step_kl_bound=bound)
+        out = tmp_path / str(bound)
+        train(AgentConfig(agent="cf-pcpo", preset="smoke"), out, preset=preset, progress=False)
+        with open(out / "progress.csv") as fh:
+            return [float(r["kl"]) / float(r["delta"]) for r in csv.DictReader(fh)]
+
+    assert max(kl_over_delta(0.0)) > 5  # the closed form: 8.5-60 x delta here (measured)
+    assert max(kl_over_delta(1.5)) <= 1.5
+    with pytest.raises(ValueError, match="step_kl_bound must be >= 0"):
+        replace(get_preset("standard"), step_kl_bound=-1.0)
+    assert get_preset("standard").step_kl_bound == 0.0  # the shipped runs: the closed form
