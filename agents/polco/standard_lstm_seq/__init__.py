@@ -1,0 +1,1 @@
+"""The polco-lstm-seq-standard submission (see agent.toml)."""
