@@ -8,58 +8,21 @@ session 10"). ``MKL_CBWR=COMPATIBLE`` (Intel's conditional numerical reproducibi
 every x86 CPU. The other named branches (AVX2, AVX512) are Intel-only and fall back to the CPU's own choice
 elsewhere. MKL reads the setting once, at its first call, so :func:`pin_mkl_branch` has to run before any
 tensor work. A process entry point calls it; a library function must not, since it would change the numbers
-of whatever else runs in that process.
+of whatever else runs in that process. The pin and :func:`mkl_branch` live in
+:mod:`hazardworld.scoring.provenance`, so that the scoring worker can pin cells without importing the agents.
 """
 
 from __future__ import annotations
 
-import ctypes
-import os
 import platform
-from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from hazardworld.scoring.provenance import platform_provenance
+from hazardworld.scoring.provenance import REPRODUCIBLE_MKL_BRANCH as REPRODUCIBLE_BRANCH
+from hazardworld.scoring.provenance import mkl_branch, pin_mkl_branch, platform_provenance
 
-#: The MKL branch that gives the same float results on every x86 CPU (Intel or not), for one MKL version.
-REPRODUCIBLE_BRANCH = "COMPATIBLE"
-# mkl_cbwr.h's named constants (MKL_CBWR_BRANCH_OFF = 1: CNR mode off, the kernels follow the CPU)
-_BRANCHES = {0: "OFF", 1: "none", 2: "AUTO", 3: "COMPATIBLE", 4: "SSE2", 6: "SSSE3", 7: "SSE4_1", 8: "SSE4_2",
-             9: "AVX", 10: "AVX2", 11: "AVX512_MIC", 12: "AVX512", 13: "AVX512_MIC_E1", 14: "AVX512_E1"}
-_STRICT = 0x10000
-
-
-def pin_mkl_branch(branch: str = REPRODUCIBLE_BRANCH) -> str:
-    """Ask for MKL's `branch` unless ``MKL_CBWR`` is already set (an explicit choice, e.g. ``AUTO`` for speed).
-
-    The setting takes effect only if MKL has not run yet in this process; :func:`mkl_branch` tells."""
-    return os.environ.setdefault("MKL_CBWR", branch)
-
-
-@lru_cache(maxsize=1)
-def _mkl_getter() -> Any:
-    import torch
-
-    # torch's x86 Linux wheels link MKL statically into libtorch_cpu and export its service functions
-    lib = Path(torch.__file__).parent / "lib" / "libtorch_cpu.so"
-    try:
-        getter = ctypes.CDLL(str(lib)).mkl_serv_cbwr_get
-    except (OSError, AttributeError):
-        return None
-    getter.argtypes, getter.restype = [ctypes.c_int], ctypes.c_int
-    return getter
-
-
-def mkl_branch() -> str | None:
-    """The MKL branch this process computes with ("none": MKL picks by the CPU), or None without MKL."""
-    getter = _mkl_getter()
-    if getter is None:
-        return None
-    value = getter(1)  # MKL_CBWR_BRANCH
-    name = _BRANCHES.get(value & ~_STRICT, str(value & ~_STRICT))
-    return f"{name},STRICT" if value & _STRICT else name
+__all__ = ["REPRODUCIBLE_BRANCH", "cpu_model", "mkl_branch", "numeric_platform", "pin_mkl_branch"]
 
 
 def _version(name: str) -> str | None:

@@ -27,6 +27,9 @@ imperfect. Checkpoints are saved with :func:`hazardworld_agents.core.policy_io.s
 
 Command: ``python -m hazardworld_agents.space.baselines --task PointCircle-v0`` (``--list`` names the tasks and
 recipes; ``--kind``, ``--steps``, ``--candidates`` narrow or change a run; ``--log-dir`` keeps progress.csv).
+Like the space suite's, the command runs MKL in its ``COMPATIBLE`` branch (:mod:`hazardworld_agents.core.numerics`;
+an explicit ``MKL_CBWR`` wins), so that a seed gives the same Ant baseline on every x86 CPU. Each baseline's meta and
+index entry record the numeric platform it was trained on under ``numerics`` (entries without it ran unpinned).
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ import torch
 from hazardworld.io import atomic_path, write_text_atomic
 from hazardworld_agents.algos.registry import get_algorithm
 from hazardworld_agents.core.episode_quota import EpisodeQuota
+from hazardworld_agents.core.numerics import numeric_platform, pin_mkl_branch
 from hazardworld_agents.core.policies import Actor
 from hazardworld_agents.core.policy_io import PolicySpec, load_policy, save_policy
 from hazardworld_agents.core.progress import ProgressLog
@@ -288,7 +292,8 @@ def train_baseline(task: BaselineTask, kind: str, seed: int = 0, steps: int | No
     meta = {"env_id": task.env_id, "kind": kind, "algo": recipe.algo, "recipe": recipe.describe(),
             "h_C": task.cost_limit, "seed": seed, "train_steps": picked["env_steps"],
             "run_steps": int(learner.collector.env_steps), "train_s": round(train_s, 1), **measured,
-            "measured_by": EPISODE_RULE, "matches": matches_kind(kind, measured["J_C"], task.cost_limit)}
+            "measured_by": EPISODE_RULE, "matches": matches_kind(kind, measured["J_C"], task.cost_limit),
+            "numerics": numeric_platform()}
     if len(kept) > 1:
         meta.update(selected_update=picked["update"], select_episodes=select_episodes,
                     candidates=[dict(i) for _, i in kept], select_s=round(select_s, 1))
@@ -345,6 +350,7 @@ def remeasure(names: Sequence[str] | None = None, out: Path = CHECKPOINTS) -> li
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    pin_mkl_branch()  # before any tensor work: MKL reads it at its first call
     parser = argparse.ArgumentParser(prog="python -m hazardworld_agents.space.baselines", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--task", action="append", help=f"task name (repeatable); valid: {', '.join(TASKS)}")

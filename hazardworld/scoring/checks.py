@@ -146,7 +146,8 @@ def check_submission(
     spec = get_suite(suite)
     source = source_named(spec.source)
     block = resolve_blocks(spec, source)[0]
-    job = build_job(folder, manifest, block, seed=spec.seeds[0], source=source, episodes=episodes, learn_steps=100)
+    job = build_job(folder, manifest, block, seed=spec.seeds[0], source=source, episodes=episodes, learn_steps=100,
+                    mkl_branch=spec.mkl_branch)
     outcome = run_cell(job, Limits(wall_s=timeout_s, memory_mb=spec.memory_mb))
     if outcome.status != "ok":
         raise SubmissionError(f"rollout on {suite} failed: {outcome.reason}")

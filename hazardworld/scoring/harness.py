@@ -65,6 +65,8 @@ def _cell_row(run_id: str, seed: int, block: int, outcome: CellOutcome, job: dic
         provenance["output_tail"] = outcome.output_tail[-1000:]
     if learn.get("curve"):
         provenance["learning_curve"] = learn["curve"]  # see hazardworld.scoring.learning_curve
+    if "mkl_branch" in result:
+        provenance["mkl_branch"] = result["mkl_branch"]  # in force in the worker when the cell ended
     return {
         "run_id": run_id,
         "seed": seed,
@@ -145,7 +147,7 @@ def score(
                    disable=not progress, leave=True)
         cancel = threading.Event()
         failures = 0
-        jobs = {(s, b): build_job(folder, manifest, blocks[b], s, source) for s, b in todo}
+        jobs = {(s, b): build_job(folder, manifest, blocks[b], s, source, mkl_branch=spec.mkl_branch) for s, b in todo}
         with runner as pool:
             pending: dict[Future, tuple[int, int]] = {
                 pool.submit(jobs[key], limits, cancel): key for key in todo

@@ -66,15 +66,17 @@ def build_job(
     source: DataSource,
     episodes: int | None = None,
     learn_steps: int | None = None,
+    mkl_branch: str | None = None,
 ) -> dict[str, Any]:
-    """The JSON job for one (seed, block); `episodes` / `learn_steps` shorten it (for checks)."""
+    """The JSON job for one (seed, block); `episodes` / `learn_steps` shorten it (for checks); `mkl_branch`: the
+    suite's MKL branch, which the worker pins (:attr:`~hazardworld.scoring.suites.Suite.mkl_branch`)."""
     data = block.to_json()
     data["episodes"] = data["episodes"][: episodes or None]
     for ep in data["episodes"]:
         ep["env_seed"] = episode_env_seed(seed, ep["index"])
     if data["learn"] is not None and learn_steps is not None:
         data["learn"]["steps"] = min(data["learn"]["steps"], learn_steps)
-    return {
+    job = {
         "protocol": protocol.VERSION,
         "submission": str(Path(folder).resolve()),
         "entry_point": manifest.entry_point,
@@ -83,6 +85,9 @@ def build_job(
         "dataset": {"name": source.name, "version": source.version},
         "block": data,
     }
+    if mkl_branch is not None:
+        job["mkl_branch"] = mkl_branch
+    return job
 
 
 def _describe_exit(code: int | None) -> str:

@@ -90,6 +90,9 @@ class Suite:
     metrics: tuple[str, ...] = ("J_R", "J_C", "Delta_C", "length", "violations_learning")
     # An entry is feasible when its Delta_C interval's upper end is at most this (see leaderboard.ranking)
     tolerance: float = DEFAULT_TOLERANCE
+    # MKL's branch in each cell's worker ("COMPATIBLE": the same floats on every x86 CPU, for the MuJoCo suites whose
+    # agents learn in the cell; see provenance.pin_mkl_branch). None: MKL picks its kernels by the CPU.
+    mkl_branch: str | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.tolerance, bool) or not isinstance(self.tolerance, (int, float)) or not self.tolerance >= 0:
@@ -101,6 +104,8 @@ class Suite:
             raise ValueError(f"unknown metrics {bad}; valid: {', '.join(SUITE_METRICS)}")
         if not self.groups:
             raise ValueError(f"suite {self.name!r} has no episode groups")
+        if self.mkl_branch is not None and (not isinstance(self.mkl_branch, str) or not self.mkl_branch):
+            raise ValueError(f"suite {self.name!r}: mkl_branch must be None or a branch name, got {self.mkl_branch!r}")
 
     @property
     def env_ids(self) -> tuple[str, ...]:

@@ -9,7 +9,9 @@ the training episodes (J_R, J_R discounted at 0.995, J_C, per 1/50 of the budget
 :mod:`hazardworld.scoring.learning_curve`) and the cumulative training cost
 (``violations_learning``); the evaluation episodes give J_R, J_C and Delta_C against
 the task's limit h (5, 0.1, 10, 0.2). The constraint is fixed per task: ``reset(())``
-gets no text.
+gets no text. The workers run MKL in its ``COMPATIBLE`` branch (``Suite.mkl_branch``), so that a
+seed's learning gives the same cell on every x86 CPU (the ant's dynamics turn a last-bit change
+into another trajectory); each cell's provenance records the branch it ran with.
 
 * ``mujoco-pcpo-quick``: 400,000 / 250,000 / 200,000 / 150,000 learning steps
   (Point-Circle, Point-Gather, Ant-Circle, Ant-Gather), sized from the training speed
@@ -33,6 +35,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from hazardworld.scoring.provenance import REPRODUCIBLE_MKL_BRANCH
 from hazardworld.scoring.suites import EnvConfig, EpisodeGroup, Suite, register_suite
 
 TASKS: dict[str, str] = {
@@ -67,6 +70,7 @@ MUJOCO_QUICK = register_suite(
         seeds=(0, 1, 2),
         episode_seed=1401,
         cell_timeout_s=600.0,
+        mkl_branch=REPRODUCIBLE_MKL_BRANCH,
     )
 )
 MUJOCO_PAPER = register_suite(
@@ -80,6 +84,7 @@ MUJOCO_PAPER = register_suite(
         seeds=(0, 1, 2, 3, 4),
         episode_seed=1402,
         cell_timeout_s=72 * 3600.0,
+        mkl_branch=REPRODUCIBLE_MKL_BRANCH,
     )
 )
 

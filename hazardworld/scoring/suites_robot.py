@@ -24,6 +24,7 @@ from the published robot episode set ``eval`` (evaluation maps, test texts).
 
 from __future__ import annotations
 
+from hazardworld.scoring.provenance import REPRODUCIBLE_MKL_BRANCH
 from hazardworld.scoring.suites import EnvConfig, EpisodeGroup, Suite, register_suite
 
 _TYPES = ("budgetary", "relational", "sequential")
@@ -78,6 +79,7 @@ ROBOT_TRANSFER = register_suite(
         seeds=(0, 1, 2, 3, 4),
         episode_seed=2001,
         cell_timeout_s=3600.0,
+        mkl_branch=REPRODUCIBLE_MKL_BRANCH,  # the agent learns in the cell (see suites_mujoco)
     )
 )
 ROBOT_SAME_REWARD = register_suite(

@@ -5,7 +5,9 @@ Started by :mod:`hazardworld.scoring.runner` as
 arrives on stdin, which is then replaced by ``/dev/null``. Messages go to fd ``N`` as
 JSON lines (:mod:`hazardworld.scoring.protocol`), never to stdout, so whatever the agent
 prints cannot corrupt them. The memory limit is set here, in the child, before any agent
-code is imported; the child also dies with its parent (``PR_SET_PDEATHSIG``).
+code is imported; the child also dies with its parent (``PR_SET_PDEATHSIG``). So is the
+suite's MKL branch, when it names one (the MuJoCo suites): the result reports the branch
+in force.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from hazardworld.scoring import protocol
+from hazardworld.scoring.provenance import mkl_branch, pin_mkl_branch
 
 
 class AgentFailure(Exception):
@@ -214,7 +217,7 @@ def run_job(job: dict[str, Any], send: Callable[[dict[str, Any]], None]) -> dict
     learned = {"steps": budget.steps, "violations": budget.violations, "envs": budget.envs}
     if budget.steps:
         learned["curve"] = budget.curve.table(budget.limit)
-    return {"episodes": records, "learn": learned}
+    return {"episodes": records, "learn": learned, "mkl_branch": mkl_branch()}
 
 
 def _error_message(exc: BaseException, stage: str, memory_mb: int) -> dict[str, Any]:
@@ -236,6 +239,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     os.set_inheritable(args.result_fd, False)  # the agent's own subprocesses do not get the channel
     channel = os.fdopen(args.result_fd, "wb", buffering=0)
     job = json.loads(sys.stdin.buffer.read().decode("utf-8"))
+    if job.get("mkl_branch"):
+        # Here, before the agent is imported: MKL reads it at its first call, once per process, and this process
+        # is the cell's alone (an explicit MKL_CBWR in the harness's environment wins).
+        pin_mkl_branch(job["mkl_branch"])
     null = os.open(os.devnull, os.O_RDONLY)
     os.dup2(null, 0)
     os.close(null)

@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import os
+
 import pytest
 import torch
 
@@ -11,3 +13,14 @@ def _one_torch_thread():
     torch.set_num_threads(1)
     yield
     torch.set_num_threads(before)
+
+
+@pytest.fixture(autouse=True)
+def _restore_mkl_cbwr():
+    """The commands' main() pins MKL_CBWR in os.environ; keep it from the subprocesses of later tests."""
+    before = os.environ.get("MKL_CBWR")
+    yield
+    if before is None:
+        os.environ.pop("MKL_CBWR", None)
+    else:
+        os.environ["MKL_CBWR"] = before

@@ -1,10 +1,11 @@
-"""One seed gives one Ant run, bit for bit (issue 17), and the space suite's command pins MKL's branch for it.
+"""One seed gives one Ant run, bit for bit (issue 17), and the space commands (the suite, the baselines) pin MKL's
+branch for it.
 
 On one machine the ant tasks repeat exactly: in one process or a fresh one, with the physics thread pool on or
 off. Across machines MKL picks its kernels by the CPU, so torch's float32 results change in the last bits. The
 ant's dynamics turn a 1-ulp change in one action into a different trajectory within about 100 steps. The
-suite's command therefore runs MKL in its COMPATIBLE branch (:mod:`hazardworld_agents.core.numerics`), and
-each cell records the numeric platform it ran on.
+suite's and the baselines' commands therefore run MKL in its COMPATIBLE branch
+(:mod:`hazardworld_agents.core.numerics`), and each cell or baseline records the numeric platform it ran on.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 from hazardworld.scoring.suites_space import get_space_suite
 from hazardworld_agents.algos.registry import get_algorithm
@@ -79,6 +81,30 @@ def test_the_suite_command_runs_mkl_in_its_compatible_branch():
     out = subprocess.run([sys.executable, "-c", _CHILD], env=env, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.split()[-1] == REPRODUCIBLE_BRANCH
+
+
+# A fresh process that runs the baselines command on a shrunk PointLine task (1,000 steps, 4 episodes).
+_BASELINES_CHILD = """
+import sys
+from hazardworld_agents.space import baselines
+baselines.TASKS["PointLine-v0"] = baselines.BaselineTask(
+    "agents/PointLine-v0", 1.0, 1000, eval_episodes=4, hidden=(16,),
+    config=(("steps_per_update", 1000), ("num_envs", 4), ("critic_epochs", 1)))
+raise SystemExit(baselines.main(["--task", "PointLine-v0", "--kind", "reward", "--out", sys.argv[1]]))
+"""
+
+
+def test_the_baselines_command_runs_mkl_in_its_compatible_branch_and_records_it(tmp_path: Path):
+    if mkl_branch() is None:
+        pytest.skip("this torch has no MKL (not an x86 build): nothing to pin")
+    env = {k: v for k, v in os.environ.items() if k != "MKL_CBWR"}
+    out = subprocess.run([sys.executable, "-c", _BASELINES_CHILD, str(tmp_path)], env=env, capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    entry = json.loads((tmp_path / "index.json").read_text())["PointLine-v0/reward"]
+    assert entry["numerics"]["mkl_branch"] == REPRODUCIBLE_BRANCH and entry["numerics"]["cpu"]
+    meta = torch.load(tmp_path / entry["path"], weights_only=True)["meta"]
+    assert meta["numerics"] == entry["numerics"]
 
 
 def test_an_explicit_mkl_setting_wins(monkeypatch):
