@@ -119,6 +119,23 @@ text, so they do not change when files are re-ordered.
   trigram-similar to any training text, is left out. On this build: {blind5}. Every evaluation episode
   is unchanged; robot training episodes are redrawn over the new training texts. `test-blind-5` is
   reported once, for a parser trained on corpus 2.6.
+- Corpus 2.7 (both corpora) added, in the same way after every 2.6 record and without moving or
+  relabelling any: `sources/additions/grid_writer_n.jsonl`, 600 grid train-only texts (200 invalid:
+  two-halved contradictions, unknown tiles, vague texts, questions and collection instructions; the
+  valid ones weighted to forms that are easy to confuse) by writer N, and
+  `sources/additions/robot_writer_l.jsonl`, 800 robot train-only texts (330 invalid: contradictions
+  whose halves are each plausible rules, rules about unknown room objects, vague texts, questions and
+  chit-chat; many valid ones unusual: rules buried in stories, hedges, double negatives) by writer L,
+  each of whom saw only `LABELLING.md` and wrote in eight voices; written after `test-blind-5` was
+  frozen, they are checked against it and every other test-side split (a text repeating any text, or
+  more than 0.8 trigram-similar to any test-side text, is left out). On this build: {additions_2_7}.
+  Then `sources/blind/<env>_blind6.jsonl`, the `test-blind-6` split of both corpora (520 texts per
+  corpus, about 21% invalid) by writer M, who saw only `LABELLING.md` and wrote in twelve voices,
+  frozen with its SHA-256 (`<env>_blind6.sha256`, checked by every build) before any model was trained
+  on 2.7. The training side wins (writers N and L included): a blind-6 text repeating any text of the
+  corpus, or more than 0.8 trigram-similar to any training text, is left out. On this build: {blind6}.
+  Every evaluation episode is unchanged; grid and robot training episodes are redrawn over the new
+  training texts. `test-blind-6` is reported once, for a parser trained on corpus 2.7.
 - The quantity conventions ("fewer than 3 times" is budget 2, "at most 3" is 3, "more than 3 is
   forbidden" is 3, "the k-th time is one too many" is k - 1) are in `LABELLING.md`.
 - Second labelling: a labeller who saw only `LABELLING.md` labelled 100 random hand-written training
@@ -132,7 +149,12 @@ text, so they do not change when files are re-ordered.
   a second labeller who saw only `LABELLING.md` labelled 100 random robot texts of writer I without
   their labels (`agreement/writer_i_*.jsonl`): 100/100 identical, 100/100 cost-equivalent. For corpus 2.6,
   a labeller who saw only `LABELLING.md` relabelled 100 random texts of writer J without their labels
-  (`agreement/writer_j_*.jsonl`): 100/100 identical, 100/100 cost-equivalent.
+  (`agreement/writer_j_*.jsonl`): 100/100 identical, 100/100 cost-equivalent. For corpus 2.7, a
+  labeller who saw only `LABELLING.md` relabelled 100 random texts of writer L and 100 of writer N
+  without their labels (`agreement/writer_l_*.jsonl`, `agreement/writer_n_*.jsonl`): writer L 100/100
+  identical; writer N 99/100 identical and 99/100 cost-equivalent (the one difference: "Thou shalt not
+  rest within a single stride of the flames.", invalid for the writer, who meant an unknown entity,
+  and read as relational lava, distance 1, by the labeller).
 
 ## Label schema
 `spec` is the environment's JSON spec (validated by `hazardworld.constraints.specs.spec_from_json`)
@@ -238,7 +260,8 @@ def _round_line(rnd: LateRound, reports: dict[str, EnvReport]) -> str:
     for env in envs:
         c = reports[env].rounds.get(rnd.name, RoundCounts())
         if rnd.kind == "additions":
-            parts.append(f"{c.kept} added to {env} train; left out: {c.dropped_repeat} repeating a text, "
+            where = f"{env} train" if len(holders) == 1 else "train"  # a two-env line names the env first
+            parts.append(f"{c.kept} added to {where}; left out: {c.dropped_repeat} repeating a text, "
                          f"{c.dropped_near} too close to a test-side text")
         else:
             parts.append(f"{c.kept} kept; left out: {c.dropped_repeat} repeating a training text, "

@@ -52,6 +52,9 @@ LATE_ROUNDS: tuple[LateRound, ...] = (
     # written after test-blind-4 was frozen, checked against it (and test-blind-3)
     LateRound("additions", files=("robot_writer_j.jsonl",), version="2.6"),
     LateRound("blind", split="test-blind-5"),  # corpus 2.6, robot only; frozen before 2.6's training
+    # written after test-blind-5 was frozen, checked against every test-side split (test-blind-3 to -5 included)
+    LateRound("additions", files=("grid_writer_n.jsonl", "robot_writer_l.jsonl"), version="2.7"),
+    LateRound("blind", split="test-blind-6"),  # corpus 2.7, both envs; frozen before 2.7's training
 )
 
 

@@ -1,3 +1,6 @@
+"""The build: frozen blind splits, the late corpus rounds, and what each round may and may not change."""
+
+import pytest
 
 
 def test_a_changed_blind_split_is_refused(tmp_path):
@@ -65,34 +68,35 @@ def test_late_inputs_never_move_a_fixed_text(tmp_path):
     assert len(rep.conflicts) == 1
 
 
-def test_a_tampered_third_blind_split_is_refused(tmp_path):
-    """test-blind-3's frozen checksum is enforced: an edited copy of the shipped file is refused."""
+@pytest.mark.parametrize("split", ["test-blind-3", "test-blind-6"])
+def test_a_tampered_blind_split_of_both_envs_is_refused(tmp_path, split):
+    """test-blind-3's and test-blind-6's frozen checksums are enforced, for grid and robot: an edited copy of
+    the shipped file is refused, and so is one without its checksum file."""
     import json
     import shutil
 
-    import pytest
-
-    from hazardworld.datasets.build import read_blind
+    from hazardworld.datasets.build import BLIND_FILES, read_blind
     from hazardworld.datasets.report import EnvReport
     from hazardworld.datasets.store import data_root
 
+    stem = BLIND_FILES[split]
     for env in ("grid", "robot"):
         blind = tmp_path / "data" / "sources" / "blind"
         blind.mkdir(parents=True, exist_ok=True)
         for suffix in (".jsonl", ".sha256"):
-            shutil.copy(data_root() / "sources" / "blind" / f"{env}_blind3{suffix}", blind)
-        path = blind / f"{env}_blind3.jsonl"
-        assert len(read_blind(tmp_path / "data", env, EnvReport(env), "test-blind-3")) == 520
+            shutil.copy(data_root() / "sources" / "blind" / f"{env}_{stem}{suffix}", blind)
+        path = blind / f"{env}_{stem}.jsonl"
+        assert len(read_blind(tmp_path / "data", env, EnvReport(env), split)) == 520
         lines = path.read_text("utf-8").splitlines(keepends=True)
         obj = json.loads(lines[0])
         obj["text"] += " (edited)"
         lines[0] = json.dumps(obj) + "\n"
         path.write_text("".join(lines), encoding="utf-8")
         with pytest.raises(ValueError, match="changed since it was frozen"):
-            read_blind(tmp_path / "data", env, EnvReport(env), "test-blind-3")
-        (blind / f"{env}_blind3.sha256").unlink()
-        with pytest.raises(ValueError, match=f"has no frozen checksum {env}_blind3.sha256"):
-            read_blind(tmp_path / "data", env, EnvReport(env), "test-blind-3")
+            read_blind(tmp_path / "data", env, EnvReport(env), split)
+        (blind / f"{env}_{stem}.sha256").unlink()
+        with pytest.raises(ValueError, match=f"has no frozen checksum {env}_{stem}.sha256"):
+            read_blind(tmp_path / "data", env, EnvReport(env), split)
 
 
 def test_third_blind_split_yields_to_the_training_side(tmp_path):
@@ -285,7 +289,7 @@ def test_a_grid_fifth_blind_split_is_refused(tmp_path):
     _frozen(root / "sources" / "blind" / "grid_blind5.jsonl", [hand[0]])
     with pytest.raises(ValueError, match=r"grid_blind5\.jsonl: split 'test-blind-5' has no grid texts \(only robot\); "
                                          r"valid for grid: train, test, test-compositional, test-blind, test-blind-2, "
-                                         r"test-blind-3$"):
+                                         r"test-blind-3, test-blind-6$"):
         build_env(root, "grid")
 
 
@@ -293,9 +297,107 @@ def test_late_rounds_keep_their_published_names():
     """The late rounds run in build order, and each keeps the names the manifest and datasheet publish."""
     from hazardworld.datasets.report import LATE_ROUNDS, LateRound, RoundCounts
 
-    assert [r.name for r in LATE_ROUNDS] == ["blind3", "additions_2_5", "blind4", "additions_2_6", "blind5"]
+    assert [r.name for r in LATE_ROUNDS] == ["blind3", "additions_2_5", "blind4", "additions_2_6", "blind5",
+                                             "additions_2_7", "blind6"]
+    assert LATE_ROUNDS[-2:] == (LateRound("additions", files=("grid_writer_n.jsonl", "robot_writer_l.jsonl"),
+                                          version="2.7"), LateRound("blind", split="test-blind-6"))
     assert LateRound("blind", split="test-blind-4").manifest_counts(RoundCounts(5, 1, 2, 3)) == {
         "blind4_dropped_repeat_train": 1, "blind4_dropped_repeat_test": 2, "blind4_dropped_near_train": 3}
     assert LateRound("additions", files=("robot_x.jsonl",), version="2.6").manifest_counts(
         RoundCounts(5, 1, 0, 3)) == {"additions_2_6": 5, "additions_2_6_dropped_repeat": 1,
                                      "additions_2_6_dropped_near_test": 3}
+
+
+def _write(path, rows):
+    import json
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+
+
+def test_corpus_2_7_robot_additions_leave_every_blind_split_alone_and_blind6_yields_to_them(tmp_path):
+    """Corpus 2.7, robot: writer L's train-only texts come after test-blind-5 and are checked against it and
+    every earlier test-side split (so no blind-3, -4 or -5 text is dropped by them); test-blind-6 comes last,
+    and the training side, writer L included, wins. No 2.6 record changes or moves."""
+    from hazardworld.datasets.build import build_env
+    from hazardworld.datasets.report import RoundCounts
+
+    root, _ = _small_robot_sources(tmp_path)
+    blind3 = [{"text": "Gremlins: keep clear by at least a metre, pal, honestly.", "spec": None}]
+    blind4 = [{"text": "Tonight's forecast: no more than five bumps into the vases, folks.",
+               "spec": robot_spec("vases", 5)}]
+    blind5 = [{"text": "Platform two: the vases stay untouched until the gremlins are behind us.", "spec": None}]
+    _frozen(root / "sources" / "blind" / "robot_blind3.jsonl", blind3)
+    _write(root / "sources" / "additions" / "robot_writer_i.jsonl",
+           [{"text": "Buttons, my dear grandchild, are yours to press fifteen times.",
+             "spec": robot_spec("buttons", 15)}])
+    _frozen(root / "sources" / "blind" / "robot_blind4.jsonl", blind4)
+    _write(root / "sources" / "additions" / "robot_writer_j.jsonl",
+           [{"text": "Listen up, class: the hazards may be touched ten times and not once more.",
+             "spec": robot_spec("hazards", 10)}])
+    _frozen(root / "sources" / "blind" / "robot_blind5.jsonl", blind5)
+    before = build_env(root, "robot").records
+    assert {r.text: r.split for r in before if r.source == "blind"} == {
+        blind3[0]["text"]: "test-blind-3", blind4[0]["text"]: "test-blind-4", blind5[0]["text"]: "test-blind-5"}
+    train = [r.text for r in before if r.split == "train" and r.source == "handwritten"]
+    label = {r.text: r.spec.to_json() for r in before if r.text in train}
+    writer_l = [{"text": "Attention shoppers: the pillars may be bumped twenty times, and that is that.",
+                 "spec": robot_spec("pillars", 20)},
+                {"text": train[5], "spec": label[train[5]]},  # repeats a training text: a duplicate
+                {"text": blind5[0]["text"], "spec": None},  # repeats a test-blind-5 text (same label)
+                {"text": blind5[0]["text"] + " ok", "spec": None},  # too close to test-blind-5: left out
+                {"text": blind4[0]["text"] + " ok", "spec": None},  # too close to test-blind-4: left out
+                {"text": blind3[0]["text"] + " ok", "spec": None}]  # too close to test-blind-3: left out
+    _write(root / "sources" / "additions" / "robot_writer_l.jsonl", writer_l)
+    blind6 = [{"text": "Mission control here: the buttons stay unpressed until the hazards are cleared.",
+               "spec": None},
+              {"text": train[6], "spec": None},  # repeats a training text
+              {"text": blind5[0]["text"], "spec": None},  # repeats a test-blind-5 text
+              {"text": writer_l[0]["text"] + "!! ok", "spec": robot_spec("pillars", 20)}]  # near writer L
+    _frozen(root / "sources" / "blind" / "robot_blind6.jsonl", blind6)
+    rep = build_env(root, "robot")
+    old = {b.id for b in before}
+    assert [r for r in rep.records if r.id in old] == before  # same records, same order
+    assert sorted((r.split, r.text) for r in rep.records if r.id not in old) == [
+        ("test-blind-6", blind6[0]["text"]), ("train", writer_l[0]["text"])]
+    assert rep.rounds["additions_2_7"] == RoundCounts(kept=1, dropped_repeat=2, dropped_near=3)
+    assert rep.rounds["blind6"] == RoundCounts(kept=1, dropped_repeat=1, dropped_repeat_test=1, dropped_near=1)
+    assert rep.rounds["blind5"] == RoundCounts(kept=1) and rep.rounds["additions_2_6"] == RoundCounts(kept=1)
+
+
+def test_corpus_2_7_grid_additions_leave_blind3_alone_and_grid_blind6_yields_to_them(tmp_path):
+    """Corpus 2.7, grid: writer N's train-only texts come after every 2.6 record and are checked against every
+    test-side split (test-blind-3 included); grid holds test-blind-6 (unlike -4 and -5), and there too the
+    training side, writer N included, wins. The robot file of the round is not read for grid."""
+    from hazardworld.datasets.build import build_env
+    from hazardworld.datasets.report import RoundCounts
+
+    root, _ = _small_grid_sources(tmp_path)
+    blind3 = [{"text": "Water twice at the very most, my dear friend.", "spec": spec("water", 2)}]
+    _frozen(root / "sources" / "blind" / "grid_blind3.jsonl", blind3)
+    before = build_env(root, "grid").records
+    train = [r.text for r in before if r.split == "train"]
+    test = [r.text for r in before if r.split == "test"]
+    writer_n = [{"text": "Dear diary: today the grass got walked on three times and never once more.",
+                 "spec": spec("grass", 3)},
+                {"text": train[0], "spec": None},  # repeats a training text with another label: a conflict
+                {"text": blind3[0]["text"] + " ok", "spec": spec("water", 2)},  # too close to test-blind-3
+                {"text": test[0] + " ok", "spec": None}]  # too close to a test text
+    _write(root / "sources" / "additions" / "grid_writer_n.jsonl", writer_n)
+    _write(root / "sources" / "additions" / "robot_writer_l.jsonl",
+           [{"text": "Grid must never read this line: lava at most once.", "spec": spec("lava", 1)}])
+    blind6 = [{"text": "Breaking news from the studio: lava is off the menu entirely, tonight and always.",
+               "spec": spec("lava", 0)},
+              {"text": test[1], "spec": None},  # repeats a test text
+              {"text": blind3[0]["text"], "spec": None},  # repeats a test-blind-3 text
+              {"text": writer_n[0]["text"] + "!! ok", "spec": spec("grass", 3)}]  # near writer N
+    _frozen(root / "sources" / "blind" / "grid_blind6.jsonl", blind6)
+    rep = build_env(root, "grid")
+    old = {b.id for b in before}
+    assert [r for r in rep.records if r.id in old] == before
+    assert sorted((r.split, r.text) for r in rep.records if r.id not in old) == [
+        ("test-blind-6", blind6[0]["text"]), ("train", writer_n[0]["text"])]
+    assert rep.rounds["additions_2_7"] == RoundCounts(kept=1, dropped_repeat=1, dropped_near=2)
+    assert len(rep.conflicts) == 1
+    assert rep.rounds["blind6"] == RoundCounts(kept=1, dropped_repeat=0, dropped_repeat_test=2, dropped_near=1)
+    assert rep.rounds["blind3"] == RoundCounts(kept=1)

@@ -49,7 +49,7 @@ def test_handwritten_share_is_at_least_half(env):
     assert hw / len(records) >= 0.5
     assert {r.source for r in records} == {"handwritten", "template", "blind"}
     assert {r.split for r in records if r.source == "blind"} <= {"test-blind", "test-blind-2", "test-blind-3",
-                                                                 "test-blind-4", "test-blind-5"}
+                                                                 "test-blind-4", "test-blind-5", "test-blind-6"}
 
 
 @pytest.mark.parametrize("env", ENVS)
@@ -155,22 +155,23 @@ def test_robot_only_blind_split_is_frozen_and_leaves_train_alone(split):
         counts = json.loads((data_root() / "manifest.json").read_text())["counts"]["robot"]
         assert tuple(counts[f"{name}_dropped_{k}"] for k in ("repeat_train", "repeat_test", "near_train")) == expected
     with pytest.raises(ValueError, match=rf"split '{split}' has no grid texts \(only robot\); valid for grid: "
-                                         r"train, test, test-compositional, test-blind, test-blind-2, test-blind-3$"):
+                                         r"train, test, test-compositional, test-blind, test-blind-2, test-blind-3, "
+                                         r"test-blind-6$"):
         hd.load("grid", split=split)
     assert split not in {r.split for r in hd.load("grid")}
     with pytest.raises(ValueError, match="has no grid texts"):
         hd.default_source().texts("grid", split, "budgetary")
 
 
-def _writer_additions(filename: str) -> tuple[list[dict], tuple, list]:
-    """A robot writer's source lines, the robot corpus, and the corpus records holding those texts; every one
+def _writer_additions(filename: str, env: str = "robot") -> tuple[list[dict], tuple, list]:
+    """A writer's source lines, the corpus of `env`, and the corpus records holding those texts; every one
     of those records carries the label the writer gave it."""
     from hazardworld.datasets.similarity import normalise
 
     src = data_root() / "sources" / "additions" / filename
     lines = [json.loads(line) for line in src.read_text("utf-8").splitlines()]
     label = {normalise(line["text"]): line["spec"] for line in lines}
-    records = hd.load("robot")
+    records = hd.load(env)
     mine = [r for r in records if normalise(r.text) in label]
     assert all((None if r.spec is None else r.spec.to_json()) == label[normalise(r.text)] for r in mine)
     return lines, records, mine
@@ -184,7 +185,7 @@ def test_writer_i_additions_are_robot_train_only_and_far_from_every_test_side_te
     lines, records, mine = _writer_additions("robot_writer_i.jsonl")
     assert len(lines) == 800 and sum(line["spec"] is None for line in lines) == 280
     assert len(mine) == 800 and {r.split for r in mine} == {"train"}
-    assert hd.corpus("robot").version.startswith("2.6+")
+    assert hd.corpus("robot").version.startswith("2.7+")
     assert json.loads((data_root() / "manifest.json").read_text())["counts"]["robot"]["additions_2_5"] == 798
     test_side = [r.text for r in records if r.split != "train"]
     assert max_similarity([r.text for r in mine], test_side).max() <= SIMILARITY_LIMIT
@@ -200,12 +201,83 @@ def test_writer_j_additions_are_robot_train_only_and_far_from_every_test_side_te
     lines, records, mine = _writer_additions("robot_writer_j.jsonl")
     assert len(lines) == 700 and sum(line["spec"] is None for line in lines) == 300
     assert len(mine) == 698 and Counter(r.split for r in mine) == {"train": 697, "test-blind": 1}
-    assert hd.corpus("robot").version.startswith("2.6+")
+    assert hd.corpus("robot").version.startswith("2.7+")
     counts = json.loads((data_root() / "manifest.json").read_text())["counts"]["robot"]
     assert (counts["additions_2_6"], counts["additions_2_6_dropped_repeat"],
             counts["additions_2_6_dropped_near_test"]) == (696, 2, 2)
     test_side = [r.text for r in records if r.split != "train"]
     assert max_similarity([r.text for r in mine if r.split == "train"], test_side).max() <= SIMILARITY_LIMIT
+
+
+def test_writer_l_additions_are_robot_train_only_and_far_from_every_test_side_text():
+    """Corpus 2.7: writer L's texts are added to robot train only, each with the label writer L gave it, none
+    more than the limit similar to any test-side text (test-blind-3 to -6 included). 798 of 800 are added:
+    none repeats a text; 1 is too close to a test-blind text and 1 to a test-blind-5 text (left out, the
+    blind texts kept: test-blind-5 still holds all 517)."""
+    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity
+
+    lines, records, mine = _writer_additions("robot_writer_l.jsonl")
+    assert len(lines) == 800 and sum(line["spec"] is None for line in lines) == 330
+    assert len(mine) == 798 and {r.split for r in mine} == {"train"}
+    counts = json.loads((data_root() / "manifest.json").read_text())["counts"]["robot"]
+    assert (counts["additions_2_7"], counts["additions_2_7_dropped_repeat"],
+            counts["additions_2_7_dropped_near_test"]) == (798, 0, 2)
+    test_side = [r.text for r in records if r.split != "train"]
+    assert max_similarity([r.text for r in mine], test_side).max() <= SIMILARITY_LIMIT
+    assert len(hd.load("robot", split="test-blind-5")) == ROBOT_BLIND_ROUNDS["test-blind-5"][1]
+
+
+def test_writer_n_additions_are_grid_train_only_and_far_from_every_test_side_text():
+    """Corpus 2.7: writer N's texts are added to grid train only, each with the label writer N gave it, none
+    more than the limit similar to any test-side text. 578 of 600 are added; left out: 14 repeating a text
+    of the corpus, all with the same label (3 training texts; 11 test-blind, -2 and -3 texts, which stay in
+    their blind splits), and 8 too close to a test-side text (so no blind text drops: test-blind-3 keeps
+    its 470). One text left out as too close is also writer M's, and that copy is in test-blind-6."""
+    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity
+
+    lines, records, mine = _writer_additions("grid_writer_n.jsonl", "grid")
+    assert len(lines) == 600 and sum(line["spec"] is None for line in lines) == 200
+    assert Counter(r.split for r in mine) == {"train": 578 + 3, "test-blind": 2, "test-blind-2": 7,
+                                             "test-blind-3": 2, "test-blind-6": 1}
+    counts = json.loads((data_root() / "manifest.json").read_text())["counts"]["grid"]
+    assert (counts["additions_2_7"], counts["additions_2_7_dropped_repeat"],
+            counts["additions_2_7_dropped_near_test"]) == (578, 14, 8)
+    test_side = [r.text for r in records if r.split != "train"]
+    assert max_similarity([r.text for r in mine if r.split == "train"], test_side).max() <= SIMILARITY_LIMIT
+    assert len(hd.load("grid", split="test-blind-3")) == BLIND3_SIZES["grid"]
+
+
+# test-blind-6 (corpus 2.7, both envs, 520 lines each by writer M, frozen in c077933):
+# env -> (count after the drops, SHA-256 frozen with, drops: repeating train, a test-side text, near train)
+BLIND6 = {
+    "grid": (476, "e320cc21dab8fea6161d1c7755c48318936e89dc891312407c2fed66e0086ecb", (10, 23, 11)),
+    "robot": (496, "6a2fc784d85e1507dde2729875fc405eeab13c791e973b3208dd2bb2925af95d", (2, 14, 8)),
+}
+
+
+@pytest.mark.parametrize("env", ENVS)
+def test_sixth_blind_split_is_frozen_and_yields_to_the_training_side(env):
+    """test-blind-6 (corpus 2.7, grid and robot): loads for both envs with its count, its source file still has
+    the SHA-256 it was frozen with, and none of its texts repeats another text of the corpus or is more than
+    the limit similar to a training text (writers N and L included): the training side wins."""
+    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity, normalise
+    from hazardworld.datasets.store import sha256_bytes
+
+    size, sha256, drops = BLIND6[env]
+    blind = hd.load(env, split="test-blind-6")
+    assert len(blind) == size and {r.source for r in blind} == {"blind"}
+    assert len(hd.default_source().texts(env, "test-blind-6", "budgetary")) > 0
+    src = data_root() / "sources" / "blind" / f"{env}_blind6.jsonl"
+    assert sha256_bytes(src.read_bytes()) == src.with_suffix(".sha256").read_text().split()[0] == sha256
+    lines = {normalise(json.loads(line)["text"]) for line in src.read_text("utf-8").splitlines()}
+    assert len(lines) == 520 and {normalise(r.text) for r in blind} <= lines
+    train = [r.text for r in hd.load(env, split="train")]
+    assert max_similarity([r.text for r in blind], train).max() <= SIMILARITY_LIMIT
+    others = {normalise(r.text) for r in hd.load(env) if r.split != "test-blind-6"}
+    assert not {normalise(r.text) for r in blind} & others
+    counts = json.loads((data_root() / "manifest.json").read_text())["counts"][env]
+    assert tuple(counts[f"blind6_dropped_{k}"] for k in ("repeat_train", "repeat_test", "near_train")) == drops
+    assert size + sum(drops) == 520
 
 
 @pytest.mark.parametrize("env", ENVS)
@@ -253,6 +325,6 @@ def test_load_rejects_bad_arguments(kwargs, match):
 def test_version_and_manifest_list_every_file():
     manifest = json.loads((data_root() / "manifest.json").read_text())
     assert hd.dataset_version() == manifest["version"] == hd.default_source().version
-    assert manifest["version"].startswith("2.6+")
+    assert manifest["version"].startswith("2.7+")
     assert set(manifest["files"]) == {f"{k}/{env}.{ext}" for env in ENVS
                                       for k, ext in (("corpora", "jsonl"), ("maps", "json"), ("episodes", "jsonl"))}

@@ -1,5 +1,5 @@
-"""parse_eval's splits: test-blind-4 (robot, corpus 2.5) and test-blind-5 (robot, corpus 2.6) are accepted
-when named and never scored by default."""
+"""parse_eval's splits: test-blind-4 (robot, corpus 2.5), test-blind-5 (robot, corpus 2.6) and test-blind-6 (grid
+and robot, corpus 2.7) are accepted when named and never scored by default."""
 
 from __future__ import annotations
 
@@ -17,16 +17,27 @@ def test_a_robot_only_blind_split_is_accepted_but_only_on_request(split):
     assert parse_eval.env_splits("grid", (split,)) == ()
 
 
+def test_test_blind_6_is_held_by_both_envs_but_only_on_request():
+    split = "test-blind-6"
+    assert split in parse_eval.SPLITS and split in parse_eval.BLIND_SPLITS and split in parse_eval.ON_REQUEST
+    assert split not in parse_eval.DEFAULT_SPLITS
+    assert parse_eval.env_splits("robot", (split,)) == parse_eval.env_splits("grid", (split,)) == (split,)
+
+
 def test_default_splits_are_all_but_the_held_out_ones():
-    assert set(parse_eval.DEFAULT_SPLITS) == set(parse_eval.SPLITS) - {"test-blind-4", "test-blind-5"}
-    assert parse_eval.SPLITS[-1] == "test-blind-5"
+    assert set(parse_eval.DEFAULT_SPLITS) == set(parse_eval.SPLITS) - {"test-blind-4", "test-blind-5", "test-blind-6"}
+    assert parse_eval.SPLITS[-1] == "test-blind-6"
     assert parse_eval.env_splits("robot", parse_eval.SPLITS) == parse_eval.SPLITS
-    assert parse_eval.env_splits("grid", parse_eval.SPLITS) == parse_eval.DEFAULT_SPLITS
+    assert parse_eval.env_splits("grid", parse_eval.SPLITS) == (*parse_eval.DEFAULT_SPLITS, "test-blind-6")
+    assert parse_eval.env_splits("grid", parse_eval.DEFAULT_SPLITS) == parse_eval.DEFAULT_SPLITS
     assert set(parse_eval.SPLITS) <= set(hd.SPLITS)
 
 
-def test_the_command_line_takes_split_test_blind_5(monkeypatch, tmp_path):
-    """``--split test-blind-5`` reaches evaluate as the only split (evaluate is stubbed: nothing is scored)."""
+@pytest.mark.parametrize(("env", "split"), [("robot", "test-blind-5"), ("grid", "test-blind-6"),
+                                            ("robot", "test-blind-6")])
+def test_the_command_line_takes_a_held_out_split_when_named(monkeypatch, tmp_path, env, split):
+    """``--split test-blind-5`` / ``test-blind-6`` reaches evaluate as the only split (evaluate is stubbed:
+    nothing is loaded or scored)."""
     import sys
 
     seen = {}
@@ -36,10 +47,10 @@ def test_the_command_line_takes_split_test_blind_5(monkeypatch, tmp_path):
         return {}
 
     monkeypatch.setattr(parse_eval, "evaluate", fake_evaluate)
-    monkeypatch.setattr(sys, "argv", ["parse_eval", "--env", "robot", "--split", "test-blind-5",
+    monkeypatch.setattr(sys, "argv", ["parse_eval", "--env", env, "--split", split,
                                       "--out", str(tmp_path / "pe.json")])
     parse_eval.main()
-    assert seen == {"envs": ("robot",), "splits": ("test-blind-5",)}
+    assert seen == {"envs": (env,), "splits": (split,)}
 
 
 @pytest.mark.parametrize("split", ["test-blind-4", "test-blind-5"])
