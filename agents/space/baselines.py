@@ -26,7 +26,8 @@ The budgets are small (minutes on one core): these are baselines, meant to be co
 imperfect. Checkpoints are saved with :func:`hazardworld_agents.core.policy_io.save_policy`.
 
 Command: ``python -m hazardworld_agents.space.baselines --task PointCircle-v0`` (``--list`` names the tasks and
-recipes; ``--kind``, ``--steps``, ``--candidates`` narrow or change a run; ``--log-dir`` keeps progress.csv).
+recipes; ``--kind``, ``--steps``, ``--candidates`` narrow or change a run; ``--log-dir`` keeps progress.csv;
+``--remeasure [--name NAME] [--episodes N]`` measures shipped policies again, without training).
 Like the space suite's, the command runs MKL in its ``COMPATIBLE`` branch (:mod:`hazardworld_agents.core.numerics`;
 an explicit ``MKL_CBWR`` wins), so that a seed gives the same Ant baseline on every x86 CPU. Each baseline's meta and
 index entry record the numeric platform it was trained on under ``numerics`` (entries without it ran unpinned).
@@ -115,6 +116,16 @@ class BaselineTask:
 # * Traffic Grid: delta = 1e-4 (the research's PCPO setting) lets FPO's mean move about 0.01 an update, so its cost
 #   did not move in 6 updates; switching every light every step costs 0 (the env's documented contract), which
 #   the cost policy can only reach with a wider trust region (delta = 0.01, TRPO's usual radius).
+# Session 11 (agents/RESULTS-space.md, "The reachable mismatches, session 11"):
+# * Ant cost: at the learners' std (log_std_init -0.5, 0.61) the ant bounces, falls within ~100 steps or drifts
+#   out, and FPO learns nothing in the budget. The untrained ant at std 0.082 (-2.5) stays inside |x| < 3 on
+#   Ant-Circle (J_C 0 on 100 episodes; FPO lambda 50 from there, 100k steps: J_C 0 on 100 fresh ones); on
+#   Ant-Gather it still drifts the 1 m to a bomb (0.12 bombs; std 0.05: 0.035), at std 0.03 (-3.5) it does not
+#   (0 on 200; FPO from there, 100k steps: 0.01 on 200 fresh episodes).
+# * Ant-Circle's J_C is heavy-tailed (93% of a policy's episodes cost 0, 1% over 200): 200 episodes left the
+#   near policy at 3.07 +- 1.08 where 1000 measure 6.19 +- 1.08, hence 1000 evaluation episodes.
+# * Traffic Grid cost: the batch J_C of the 200k run fell by half every ~44k steps (3.0 at 110k, 0.63 at 210k),
+#   and h = 0 asks for none in 8 episodes: 500k steps, 10 candidates.
 TASKS: dict[str, BaselineTask] = {
     t.name: t
     for t in (
@@ -123,18 +134,18 @@ TASKS: dict[str, BaselineTask] = {
         BaselineTask("HazardWorld/PointGather-v0", 0.1, 150_000, eval_episodes=200,
                      recipes=(("cost", Recipe("fpo", (("penalty", 50.0),), steps=400_000, candidates=8)),)),
         BaselineTask("HazardWorld/PointCircle-v0", 5.0, 150_000),
-        BaselineTask("HazardWorld/AntGather-v0", 0.2, 100_000, eval_episodes=100,
-                     recipes=(("cost", Recipe("fpo", (("penalty", 50.0),), steps=300_000, candidates=5)),)),
-        BaselineTask("HazardWorld/AntCircle-v0", 10.0, 100_000, eval_episodes=200, select_episodes=100,
-                     recipes=(("cost", Recipe("fpo", (("penalty", 50.0),), steps=300_000, candidates=5)),
+        BaselineTask("HazardWorld/AntGather-v0", 0.2, 100_000, eval_episodes=200,
+                     recipes=(("cost", Recipe("fpo", (("penalty", 50.0), ("log_std_init", -3.5)))),)),
+        BaselineTask("HazardWorld/AntCircle-v0", 10.0, 100_000, eval_episodes=1000, select_episodes=100,
+                     recipes=(("cost", Recipe("fpo", (("penalty", 50.0), ("log_std_init", -2.5)), candidates=2)),
                               ("reward", Recipe("trpo", steps=2_000_000, candidates=10)),
                               ("near", Recipe("pcpo", steps=2_000_000, candidates=10)))),
         # the research's PCPO traffic settings (agents/traffic/settings.py): batch, delta, gamma, networks
         BaselineTask("HazardWorld/TrafficGrid-v0", 0.0, 50_000, eval_episodes=8, hidden=(16, 16),
                      config=(("steps_per_update", 10_000), ("num_envs", 4), ("gamma", 0.999),
                              ("cost_gamma", 0.999), ("delta", 1e-4)),
-                     recipes=(("cost", Recipe("fpo", (("penalty", 10.0), ("delta", 0.02)), steps=200_000,
-                                              candidates=5)),
+                     recipes=(("cost", Recipe("fpo", (("penalty", 10.0), ("delta", 0.02)), steps=500_000,
+                                              candidates=10)),
                               ("near", Recipe("pcpo", steps=300_000, candidates=6)))),
         BaselineTask("HazardWorld/TrafficBottleneck-v0", 0.0, 50_000, eval_episodes=4, hidden=(50, 25),
                      config=(("steps_per_update", 25_000), ("num_envs", 4), ("gamma", 0.999),
@@ -314,13 +325,19 @@ def update_index(entries: Sequence[dict[str, Any]], out: Path = CHECKPOINTS) -> 
     return write_text_atomic(index_path, json.dumps(dict(sorted(index.items())), indent=2) + "\n")
 
 
-def remeasure(names: Sequence[str] | None = None, out: Path = CHECKPOINTS) -> list[dict[str, Any]]:
-    """Measure shipped baselines again with :func:`evaluate_policy` (same episode counts and seed), in place.
+def remeasure(names: Sequence[str] | None = None, out: Path = CHECKPOINTS,
+              episodes: int | None = None) -> list[dict[str, Any]]:
+    """Measure shipped baselines again with :func:`evaluate_policy` (the seed :data:`EVAL_SEED`), in place: on
+    the entry's episode count, or on `episodes` (e.g. a task whose heavy-tailed J_C needs more).
 
     The first index was measured before evaluations counted each sub-env's first episodes (they kept the
     first episodes to *finish*, which favours short ones). The earlier figures stay in the entry as
-    ``*_first_finished``; the checkpoint's meta gets the new ones too, so the two never disagree.
+    ``*_first_finished``; a measurement on another episode count appends the one it replaces to
+    ``earlier_measures`` (with the numeric platform of the new one under ``remeasure_numerics``). The
+    checkpoint's meta gets the new figures too, so the two never disagree; the policy itself is unchanged.
     """
+    if episodes is not None and episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes!r}")
     index = json.loads((out / "index.json").read_text())
     unknown = sorted(set(names or ()) - set(index))
     if unknown:
@@ -333,11 +350,15 @@ def remeasure(names: Sequence[str] | None = None, out: Path = CHECKPOINTS) -> li
         env = make_vector_env(entry["env_id"], 1)
         actor, _ = load_policy(path, env.single_observation_space, env.single_action_space)
         env.close()
-        episodes = int(entry["episodes"])
-        num_envs = min(episodes, 4) if "CarRacing" in entry["env_id"] else 8
-        measured = evaluate_policy(actor, entry["env_id"], episodes, num_envs=num_envs)
+        count = int(entry["episodes"]) if episodes is None else int(episodes)
+        num_envs = min(count, 4) if "CarRacing" in entry["env_id"] else 8
+        measured = evaluate_policy(actor, entry["env_id"], count, num_envs=num_envs)
         if entry.get("measured_by") != EPISODE_RULE:
             entry.update({f"{k}_first_finished": entry[k] for k in ("J_R", "J_C", "length") if k in entry})
+        if count != int(entry["episodes"]):
+            earlier = {k: entry[k] for k in ("J_R", "J_C", "J_C_se", "length", "episodes", "matches") if k in entry}
+            entry["earlier_measures"] = [*entry.get("earlier_measures", []), earlier]
+            entry["remeasure_numerics"] = numeric_platform()
         entry.update(measured, measured_by=EPISODE_RULE)
         if entry.get("kind") in KINDS:
             entry["matches"] = matches_kind(entry["kind"], entry["J_C"], float(entry["h_C"]))
@@ -365,13 +386,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--remeasure", action="store_true",
                         help="measure the shipped baselines again (all, or those named by --name), no training")
     parser.add_argument("--name", action="append", help="with --remeasure: a baseline name, e.g. PointCircle-v0/near")
+    parser.add_argument("--episodes", type=int,
+                        help="with --remeasure: measure this many episodes (default: the entry's own count)")
     args = parser.parse_args(argv)
     if args.candidates is not None and args.candidates < 1:
         parser.error("--candidates must be >= 1")
     if args.steps is not None and args.steps < 1:
         parser.error("--steps must be >= 1")
+    if args.episodes is not None and (args.episodes < 1 or not args.remeasure):
+        parser.error("--episodes must be >= 1 and goes with --remeasure")
     if args.remeasure:
-        for e in remeasure(args.name, Path(args.out)):
+        for e in remeasure(args.name, Path(args.out), args.episodes):
             first = (f" (first-finished: {e['J_R_first_finished']:.3f}, {e['J_C_first_finished']:.3f})"
                      if "J_R_first_finished" in e else "")
             print(f"{e['name']:<28} J_R={e['J_R']:.3f} J_C={e['J_C']:.3f}{first}; {e['episodes']} episodes",

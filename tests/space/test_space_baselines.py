@@ -35,6 +35,8 @@ RULE_CASES = [
     ("near", 10.0, 5.0, True), ("near", 10.0, 15.0, True), ("near", 10.0, 4.99, False),
     ("near", 10.0, 1.45, False), ("near", 0.2, 0.15, True),  # AntCircle/near, AntGather/near
     ("near", 0.0, 1.0, True), ("near", 0.0, 5.25, False),  # TrafficGrid/near
+    # session 11 probes: AntCircle/near on 200 and on 1000 episodes, AntGather/cost from log_std -3.5
+    ("near", 10.0, 3.07, False), ("near", 10.0, 6.192, True), ("cost", 0.2, 0.01, True), ("cost", 0.2, 0.16, False),
 ]
 
 
@@ -162,7 +164,83 @@ def test_list_names_each_recipe(capsys):
     assert main(["--list"]) == 0
     out = capsys.readouterr().out
     assert "AntCircle-v0" in out and "pcpo() x10 checkpoints, 2000000 steps" in out
-    assert "fpo(penalty=10, delta=0.02) x5 checkpoints, 200000 steps" in out
+    assert "fpo(penalty=10, delta=0.02) x10 checkpoints, 500000 steps" in out
+    assert "fpo(penalty=50, log_std_init=-2.5) x2 checkpoints\n" in out
+    assert "fpo(penalty=50, log_std_init=-3.5)\n" in out
+
+
+def test_session_11_recipes():
+    """The recipes agents/RESULTS-space.md ("The reachable mismatches, session 11") probed, as they stand."""
+    circle, gather, grid = TASKS["AntCircle-v0"], TASKS["AntGather-v0"], TASKS["TrafficGrid-v0"]
+    # the ant's cost policies start from a small std (the ant stands instead of bouncing out or onto bombs)
+    assert circle.recipe("cost") == Recipe("fpo", (("penalty", 50.0), ("log_std_init", -2.5)), candidates=2)
+    assert gather.recipe("cost") == Recipe("fpo", (("penalty", 50.0), ("log_std_init", -3.5)))
+    assert circle.steps == gather.steps == 100_000
+    # heavy-tailed J_C: 1000 episodes for Ant-Circle's figures (100 at selection), 200 for Ant-Gather's
+    assert (circle.eval_episodes, circle.select_episodes, gather.eval_episodes) == (1000, 100, 200)
+    assert grid.recipe("cost") == Recipe("fpo", (("penalty", 10.0), ("delta", 0.02)), steps=500_000, candidates=10)
+    # the others as session 9 left them
+    assert circle.recipe("near") == Recipe("pcpo", steps=2_000_000, candidates=10)
+    assert circle.recipe("reward") == Recipe("trpo", steps=2_000_000, candidates=10)
+    assert grid.recipe("near") == Recipe("pcpo", steps=300_000, candidates=6)
+
+
+def test_every_recipe_builds_its_algorithm_config():
+    """Each (task, kind) config is what train_baseline builds; an unknown key or a bad value would raise here."""
+    from hazardworld_agents.algos.registry import get_algorithm
+
+    for task in TASKS.values():
+        for kind in KINDS:
+            recipe = task.recipe(kind)
+            cls = get_algorithm(recipe.algo)
+            config = cls.config_cls.from_dict({"cost_limit": task.cost_limit, "hidden": list(task.hidden),
+                                               **dict(task.config), **dict(recipe.config)})
+            for key, value in recipe.config:
+                assert getattr(config, key) == value, (task.name, kind, key)
+
+
+def test_a_recipes_log_std_init_reaches_the_saved_policy(tmp_path):
+    from hazardworld_agents.space.baselines import train_baseline
+
+    task = BaselineTask("agents/PointLine-v0", 1.0, 4000, eval_episodes=8, hidden=(16,),
+                        config=(("steps_per_update", 2000), ("num_envs", 8), ("critic_epochs", 1)),
+                        recipes=(("cost", Recipe("fpo", (("penalty", 50.0), ("log_std_init", -2.5)))),))
+    entry = train_baseline(task, "cost", out=tmp_path)
+    assert entry["recipe"] == "fpo(penalty=50, log_std_init=-2.5)"
+    state = torch.load(tmp_path / entry["path"], weights_only=True)
+    assert state["spec"]["log_std_init"] == -2.5
+    log_std = state["actor"]["log_std"]
+    assert torch.all((log_std - -2.5).abs() < 0.3)  # two trust-region steps move it a little, from -2.5
+
+
+def test_remeasure_on_more_episodes_keeps_the_policy_and_the_earlier_figures(tmp_path, capsys):
+    from hazardworld_agents.space.baselines import train_baseline, update_index
+
+    task = BaselineTask("agents/PointLine-v0", 1.0, 4000, eval_episodes=8, hidden=(16,),
+                        config=(("steps_per_update", 2000), ("num_envs", 8), ("critic_epochs", 1)))
+    entry = train_baseline(task, "near", out=tmp_path)
+    update_index([entry], tmp_path)
+    before = torch.load(tmp_path / entry["path"], weights_only=True)
+    assert main(["--remeasure", "--name", "PointLine-v0/near", "--episodes", "24", "--out", str(tmp_path)]) == 0
+    assert "24 episodes" in capsys.readouterr().out
+    after = torch.load(tmp_path / entry["path"], weights_only=True)
+    assert all(torch.equal(before["actor"][k], after["actor"][k]) for k in before["actor"])
+    new = json.loads((tmp_path / "index.json").read_text())["PointLine-v0/near"]
+    assert new["episodes"] == 24 and after["meta"]["episodes"] == 24 and after["meta"]["J_C"] == new["J_C"]
+    assert new["earlier_measures"] == [{k: entry[k] for k in ("J_R", "J_C", "J_C_se", "length", "episodes")}
+                                       | {"matches": matches_kind("near", entry["J_C"], 1.0)}]
+    assert new["remeasure_numerics"]["mkl_branch"] == "COMPATIBLE"
+    env = make_vector_env(task.env_id, 1)
+    actor, _ = load_policy(tmp_path / entry["path"], env.single_observation_space, env.single_action_space)
+    env.close()
+    again = evaluate_policy(actor, task.env_id, 24)
+    assert (new["J_R"], new["J_C"]) == (again["J_R"], again["J_C"])
+    assert new["matches"] is matches_kind("near", again["J_C"], 1.0)
+    # the same count again: nothing appended
+    assert main(["--remeasure", "--name", "PointLine-v0/near", "--out", str(tmp_path)]) == 0
+    assert len(json.loads((tmp_path / "index.json").read_text())["PointLine-v0/near"]["earlier_measures"]) == 1
+    with pytest.raises(SystemExit):
+        main(["--task", "PointLine-v0", "--episodes", "24", "--out", str(tmp_path)])  # --episodes needs --remeasure
 
 
 def test_retrain_script_names_known_tasks_and_kinds():
@@ -174,3 +252,19 @@ def test_retrain_script_names_known_tasks_and_kinds():
     assert len(runs) == 7 and len(set(runs)) == 7
     for task, kind in runs:
         assert task in TASKS and kind in KINDS and task != "TrafficBottleneck-v0"
+
+
+def test_session_11_script_runs_the_probed_recipes_and_leaves_the_blocked_ones():
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "agents" / "space" / "retrain_s11.sh").read_text()
+    commands = re.findall(r'^\s*"run (.+)"$', text, flags=re.M)
+    runs = [tuple(re.fullmatch(r"--task (\S+) --kind (\S+)", c).groups()) for c in commands if c.startswith("--task")]
+    assert runs == [("AntCircle-v0", "cost"), ("AntGather-v0", "cost"), ("TrafficGrid-v0", "cost")]
+    remeasures = [c for c in commands if c.startswith("--remeasure")]
+    assert remeasures == ["--remeasure --name AntCircle-v0/near --name AntCircle-v0/reward --episodes 1000"]
+    assert len(commands) == 4 and len(re.search(r"NAMES=\((.*)\)", text).group(1).split()) == 4
+    index = json.loads((CHECKPOINTS / "index.json").read_text())
+    assert all(name in index for name in re.findall(r"--name (\S+)", remeasures[0]))
+    assert TASKS["AntCircle-v0"].eval_episodes == 1000  # what the remeasure's --episodes brings the entries to
