@@ -6,13 +6,14 @@ A parse counts as correct when it is cost-equivalent to the label
 (:func:`hazardworld.constraints.equivalent`); exact match is reported beside it. Invalid
 recall: the share of invalid texts read as invalid. ECE: expected calibration error of the
 confidence against correctness, 10 equal-width bins. ``test-blind``, ``test-blind-2``,
-``test-blind-3``, ``test-blind-4``, ``test-blind-5`` and ``test-blind-6`` are read here and nowhere else in
-training or model selection; each is reported once per parser (``test-blind`` for the corpus-2.0 parser,
-``test-blind-2`` for one trained on corpus 2.1, ``test-blind-3``, grid and robot, for one trained on
-corpus 2.3, ``test-blind-4``, robot only, for one trained on corpus 2.5, ``test-blind-5``, robot only,
-for one trained on corpus 2.6, ``test-blind-6``, grid and robot, for one trained on corpus 2.7).
-``test-blind-4``, ``test-blind-5`` and ``test-blind-6`` are scored only when named
-(``--split test-blind-6``), never by default; a split an env's corpus does not hold is skipped.
+``test-blind-3``, ``test-blind-4``, ``test-blind-5``, ``test-blind-6`` and ``test-blind-7`` are read here and
+nowhere else in training or model selection; each is reported once per parser (``test-blind`` for the
+corpus-2.0 parser, ``test-blind-2`` for one trained on corpus 2.1, ``test-blind-3``, grid and robot, for one
+trained on corpus 2.3, ``test-blind-4``, robot only, for one trained on corpus 2.5, ``test-blind-5``, robot
+only, for one trained on corpus 2.6, ``test-blind-6``, grid and robot, for one trained on corpus 2.7,
+``test-blind-7``, grid and robot, for one trained on corpus 2.8). ``test-blind-4``, ``test-blind-5``,
+``test-blind-6`` and ``test-blind-7`` are scored only when named (``--split test-blind-7``), never by default;
+a split an env's corpus does not hold is skipped.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from hazardworld.io import write_text_atomic
 SPLITS: tuple[str, ...] = tuple(s for s in hd.SPLITS if s != "train")  # every held-out split, in corpus order
 BLIND_SPLITS: tuple[str, ...] = tuple(s for s in SPLITS if s.startswith("test-blind"))
 # held out until reported once: scored only when named
-ON_REQUEST: tuple[str, ...] = ("test-blind-4", "test-blind-5", "test-blind-6")
+ON_REQUEST: tuple[str, ...] = ("test-blind-4", "test-blind-5", "test-blind-6", "test-blind-7")
 DEFAULT_SPLITS: tuple[str, ...] = tuple(s for s in SPLITS if s not in ON_REQUEST)
 TYPES: tuple[str, ...] = ("budgetary", "relational", "sequential", "invalid")
 
@@ -119,7 +120,7 @@ def interpreters(env: str, names: Sequence[str] | None = None) -> dict[str, Any]
 
 def env_splits(env: str, splits: Sequence[str]) -> tuple[str, ...]:
     """The `splits` that the corpus of `env` holds (there is no grid ``test-blind-4`` or ``test-blind-5``; both
-    hold ``test-blind-6``)."""
+    hold ``test-blind-6`` and ``test-blind-7``)."""
     return tuple(s for s in splits if s in hd.ENV_SPLITS[env])
 
 

@@ -41,6 +41,12 @@ text (test-blind-3 to test-blind-5 included), then ``data/sources/blind/<env>_bl
 grid and robot, frozen before any model trained on 2.7; the training side wins, the 2.7 additions included).
 No 2.6 record changes; only training episodes are redrawn.
 
+Corpus 2.8 (both envs) added, in this order after every 2.7 record and in the same way: the train-only texts of
+writer O (grid) and writer P (robot), written after test-blind-6 was frozen and checked against every test-side
+text (test-blind-3 to test-blind-6 included), then ``data/sources/blind/<env>_blind7.jsonl`` (``test-blind-7``,
+grid and robot, frozen before any model trained on 2.8; the training side wins, the 2.8 additions included).
+No 2.7 record changes; only training episodes are redrawn.
+
 ``report.LATE_ROUNDS`` lists these rounds, from test-blind-3 on, in build order; the build walks it.
 """
 
@@ -73,7 +79,7 @@ from hazardworld.io import write_text_atomic
 
 # EnvReport and the targets (CELL_TARGET, ...) live in report.py and targets.py, below both
 # this module and the datasheet that states them, and stay importable from here.
-DATASET_VERSION = "2.7"
+DATASET_VERSION = "2.8"
 HELD_OUT_PER_CELL = 2  # held-out-family texts per cell, whatever the hand-written count (test-compositional)
 CANDIDATES = 120  # template candidates generated per cell (regular families; a quarter as many held out)
 
@@ -164,7 +170,7 @@ def _pick_templates(env: str, hw: Counter[str], taken: set[str], seed: int) -> l
 
 
 # split -> file stem suffix, the late rounds' from their names (test-blind-4 and -5 exist for robot only: a
-# missing file is an empty split; test-blind-6 for both envs)
+# missing file is an empty split; test-blind-6 and -7 for both envs)
 BLIND_FILES: dict[str, str] = {"test-blind": "blind", "test-blind-2": "blind2",
                                **{rnd.split: rnd.name for rnd in LATE_ROUNDS if rnd.kind == "blind"}}
 # the late rounds' train-only addition files (report.LATE_ROUNDS): not in the 2.1 additions
@@ -324,7 +330,8 @@ def _additions_after(root: Path, env: str, names: Sequence[str], fixed: Sequence
                      ) -> tuple[list[Record], RoundCounts]:
     """Train-only additions written after a blind split was frozen (an additions round of LATE_ROUNDS:
     writer I's after test-blind-3, corpus 2.5; writer J's after test-blind-4, corpus 2.6; writers N (grid)
-    and L (robot) after test-blind-5, corpus 2.7), placed after every `fixed` record.
+    and L (robot) after test-blind-5, corpus 2.7; writers O (grid) and P (robot) after test-blind-6, corpus
+    2.8), placed after every `fixed` record.
 
     Checked like the earlier additions, against every test-side text of `fixed` (the blind split frozen
     before them included): one repeating any text of the corpus or an earlier line, or more than
@@ -344,8 +351,8 @@ def _additions_after(root: Path, env: str, names: Sequence[str], fixed: Sequence
 def _train_wins_blind(root: Path, env: str, split: str, fixed: Sequence[Record], report: EnvReport
                       ) -> tuple[list[Record], RoundCounts]:
     """A blind split frozen after the train split it joins (a blind round of LATE_ROUNDS: test-blind-3,
-    corpus 2.4; test-blind-4, 2.5; test-blind-5, 2.6; test-blind-6, 2.7), placed after every earlier record
-    without moving or changing any.
+    corpus 2.4; test-blind-4, 2.5; test-blind-5, 2.6; test-blind-6, 2.7; test-blind-7, 2.8), placed after every
+    earlier record without moving or changing any.
 
     The training side wins: a blind text is left out when it repeats any text of the corpus (train or
     test side) or an earlier line of its file, or when it is more than SIMILARITY_LIMIT similar to any

@@ -122,7 +122,7 @@ def load(
     """Records of `env`, filtered by split(s), constraint type(s) (incl. "invalid") and source(s).
 
     A split the corpus of `env` cannot hold (``test-blind-4`` or ``test-blind-5`` for grid) is refused,
-    naming the valid ones; ``test-blind-6`` is held by both.
+    naming the valid ones; ``test-blind-6`` and ``test-blind-7`` are held by both.
     """
     check_env(env)
     splits = ENV_SPLITS[env] if split is None else (split,) if isinstance(split, str) else tuple(split)

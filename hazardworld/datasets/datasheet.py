@@ -136,6 +136,22 @@ text, so they do not change when files are re-ordered.
   corpus, or more than 0.8 trigram-similar to any training text, is left out. On this build: {blind6}.
   Every evaluation episode is unchanged; grid and robot training episodes are redrawn over the new
   training texts. `test-blind-6` is reported once, for a parser trained on corpus 2.7.
+- Corpus 2.8 (both corpora) added, in the same way after every 2.7 record and without moving or
+  relabelling any: `sources/additions/grid_writer_o.jsonl`, 800 grid train-only texts (450 invalid:
+  unknown tiles that look like known ones, contradictions within one sentence, vague texts; many valid
+  ones name the entities by synonyms) by writer O, and `sources/additions/robot_writer_p.jsonl`, 500
+  robot train-only texts (250 invalid: rules about unknown room objects, contradictions within one
+  sentence, vague texts; many valid ones name the five kinds by synonyms) by writer P, each of whom saw
+  only `LABELLING.md` and wrote in eight voices; written after `test-blind-6` was frozen, they are
+  checked against it and every other test-side split (a text repeating any text, or more than 0.8
+  trigram-similar to any test-side text, is left out). On this build: {additions_2_8}. Then
+  `sources/blind/<env>_blind7.jsonl`, the `test-blind-7` split of both corpora (520 texts per corpus,
+  105 of them invalid) by writer Q, who saw only `LABELLING.md`, frozen with its SHA-256
+  (`<env>_blind7.sha256`, checked by every build) before any model was trained on 2.8. The training
+  side wins (writers O and P included): a blind-7 text repeating any text of the corpus, or more than
+  0.8 trigram-similar to any training text, is left out. On this build: {blind7}. Every evaluation
+  episode is unchanged; grid and robot training episodes are redrawn over the new training texts.
+  `test-blind-7` is reported once, for a parser trained on corpus 2.8.
 - The quantity conventions ("fewer than 3 times" is budget 2, "at most 3" is 3, "more than 3 is
   forbidden" is 3, "the k-th time is one too many" is k - 1) are in `LABELLING.md`.
 - Second labelling: a labeller who saw only `LABELLING.md` labelled 100 random hand-written training
@@ -154,7 +170,10 @@ text, so they do not change when files are re-ordered.
   without their labels (`agreement/writer_l_*.jsonl`, `agreement/writer_n_*.jsonl`): writer L 100/100
   identical; writer N 99/100 identical and 99/100 cost-equivalent (the one difference: "Thou shalt not
   rest within a single stride of the flames.", invalid for the writer, who meant an unknown entity,
-  and read as relational lava, distance 1, by the labeller).
+  and read as relational lava, distance 1, by the labeller). For corpus 2.8, a labeller who saw only
+  `LABELLING.md` relabelled 100 random texts of writer O and 100 of writer P without their labels
+  (`agreement/writer_o_*.jsonl`, `agreement/writer_p_*.jsonl`): writer O 100/100 identical, writer P
+  100/100 identical (both 100/100 cost-equivalent).
 
 ## Label schema
 `spec` is the environment's JSON spec (validated by `hazardworld.constraints.specs.spec_from_json`)

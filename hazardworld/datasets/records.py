@@ -11,9 +11,9 @@ from hazardworld.constraints.specs import DOMAINS, Spec, spec_from_json
 ENVS: tuple[str, ...] = ("grid", "robot")
 SOURCES: tuple[str, ...] = ("handwritten", "template", "blind")  # blind: written without seeing the rest
 SPLITS: tuple[str, ...] = ("train", "test", "test-compositional", "test-blind", "test-blind-2", "test-blind-3",
-                          "test-blind-4", "test-blind-5", "test-blind-6")
+                          "test-blind-4", "test-blind-5", "test-blind-6", "test-blind-7")
 # the splits each corpus may hold: test-blind-4 (corpus 2.5) and test-blind-5 (corpus 2.6) are robot's alone,
-# there is no grid test-blind-4 or test-blind-5; test-blind-6 (corpus 2.7) is both envs' again
+# there is no grid test-blind-4 or test-blind-5; test-blind-6 (corpus 2.7) and test-blind-7 (2.8) are both envs'
 ROBOT_ONLY_SPLITS: tuple[str, ...] = ("test-blind-4", "test-blind-5")
 ENV_SPLITS: dict[str, tuple[str, ...]] = {
     "grid": tuple(s for s in SPLITS if s not in ROBOT_ONLY_SPLITS),

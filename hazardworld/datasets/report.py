@@ -55,6 +55,9 @@ LATE_ROUNDS: tuple[LateRound, ...] = (
     # written after test-blind-5 was frozen, checked against every test-side split (test-blind-3 to -5 included)
     LateRound("additions", files=("grid_writer_n.jsonl", "robot_writer_l.jsonl"), version="2.7"),
     LateRound("blind", split="test-blind-6"),  # corpus 2.7, both envs; frozen before 2.7's training
+    # written after test-blind-6 was frozen, checked against every test-side split (test-blind-3 to -6 included)
+    LateRound("additions", files=("grid_writer_o.jsonl", "robot_writer_p.jsonl"), version="2.8"),
+    LateRound("blind", split="test-blind-7"),  # corpus 2.8, both envs; frozen before 2.8's training
 )
 
 

@@ -68,10 +68,10 @@ def test_late_inputs_never_move_a_fixed_text(tmp_path):
     assert len(rep.conflicts) == 1
 
 
-@pytest.mark.parametrize("split", ["test-blind-3", "test-blind-6"])
+@pytest.mark.parametrize("split", ["test-blind-3", "test-blind-6", "test-blind-7"])
 def test_a_tampered_blind_split_of_both_envs_is_refused(tmp_path, split):
-    """test-blind-3's and test-blind-6's frozen checksums are enforced, for grid and robot: an edited copy of
-    the shipped file is refused, and so is one without its checksum file."""
+    """test-blind-3's, test-blind-6's and test-blind-7's frozen checksums are enforced, for grid and robot: an
+    edited copy of the shipped file is refused, and so is one without its checksum file."""
     import json
     import shutil
 
@@ -289,7 +289,7 @@ def test_a_grid_fifth_blind_split_is_refused(tmp_path):
     _frozen(root / "sources" / "blind" / "grid_blind5.jsonl", [hand[0]])
     with pytest.raises(ValueError, match=r"grid_blind5\.jsonl: split 'test-blind-5' has no grid texts \(only robot\); "
                                          r"valid for grid: train, test, test-compositional, test-blind, test-blind-2, "
-                                         r"test-blind-3, test-blind-6$"):
+                                         r"test-blind-3, test-blind-6, test-blind-7$"):
         build_env(root, "grid")
 
 
@@ -298,9 +298,11 @@ def test_late_rounds_keep_their_published_names():
     from hazardworld.datasets.report import LATE_ROUNDS, LateRound, RoundCounts
 
     assert [r.name for r in LATE_ROUNDS] == ["blind3", "additions_2_5", "blind4", "additions_2_6", "blind5",
-                                             "additions_2_7", "blind6"]
-    assert LATE_ROUNDS[-2:] == (LateRound("additions", files=("grid_writer_n.jsonl", "robot_writer_l.jsonl"),
-                                          version="2.7"), LateRound("blind", split="test-blind-6"))
+                                             "additions_2_7", "blind6", "additions_2_8", "blind7"]
+    assert LATE_ROUNDS[-4:-2] == (LateRound("additions", files=("grid_writer_n.jsonl", "robot_writer_l.jsonl"),
+                                            version="2.7"), LateRound("blind", split="test-blind-6"))
+    assert LATE_ROUNDS[-2:] == (LateRound("additions", files=("grid_writer_o.jsonl", "robot_writer_p.jsonl"),
+                                          version="2.8"), LateRound("blind", split="test-blind-7"))
     assert LateRound("blind", split="test-blind-4").manifest_counts(RoundCounts(5, 1, 2, 3)) == {
         "blind4_dropped_repeat_train": 1, "blind4_dropped_repeat_test": 2, "blind4_dropped_near_train": 3}
     assert LateRound("additions", files=("robot_x.jsonl",), version="2.6").manifest_counts(
@@ -401,3 +403,114 @@ def test_corpus_2_7_grid_additions_leave_blind3_alone_and_grid_blind6_yields_to_
     assert len(rep.conflicts) == 1
     assert rep.rounds["blind6"] == RoundCounts(kept=1, dropped_repeat=0, dropped_repeat_test=2, dropped_near=1)
     assert rep.rounds["blind3"] == RoundCounts(kept=1)
+
+
+def _corpus_2_7_robot_sources(tmp_path):
+    """(data root, its blind rows by split): the small robot sources with one text in each robot blind split
+    from test-blind-3 to test-blind-6 and one train-only text by each of writers I, J and L."""
+    root, _ = _small_robot_sources(tmp_path)
+    blind = {"test-blind-3": [{"text": "Gremlins: keep clear by at least a metre, pal, honestly.", "spec": None}],
+             "test-blind-4": [{"text": "Tonight's forecast: no more than five bumps into the vases, folks.",
+                               "spec": robot_spec("vases", 5)}],
+             "test-blind-5": [{"text": "Platform two: the vases stay untouched until the gremlins are behind us.",
+                               "spec": None}],
+             "test-blind-6": [{"text": "Mission control here: the buttons stay unpressed until the hazards are "
+                                       "cleared.", "spec": None}]}
+    for split, rows in blind.items():
+        _frozen(root / "sources" / "blind" / f"robot_{split.removeprefix('test-').replace('-', '')}.jsonl", rows)
+    for name, text, entity, k in (("i", "Buttons, my dear grandchild, are yours to press fifteen times.",
+                                   "buttons", 15),
+                                  ("j", "Listen up, class: the hazards may be touched ten times and not once more.",
+                                   "hazards", 10),
+                                  ("l", "Attention shoppers: the pillars may be bumped twenty times, and that is "
+                                        "that.", "pillars", 20)):
+        _write(root / "sources" / "additions" / f"robot_writer_{name}.jsonl",
+               [{"text": text, "spec": robot_spec(entity, k)}])
+    return root, blind
+
+
+def test_corpus_2_8_robot_additions_leave_every_blind_split_alone_and_blind7_yields_to_them(tmp_path):
+    """Corpus 2.8, robot: writer P's train-only texts come after test-blind-6 and are checked against it and
+    every earlier test-side split (so no blind-3 to -6 text is dropped by them); test-blind-7 comes last, and
+    the training side, writer P included, wins. No 2.7 record changes or moves."""
+    from hazardworld.datasets.build import build_env
+    from hazardworld.datasets.report import RoundCounts
+
+    root, blind = _corpus_2_7_robot_sources(tmp_path)
+    before = build_env(root, "robot").records
+    assert {r.text: r.split for r in before if r.source == "blind"} == {
+        rows[0]["text"]: split for split, rows in blind.items()}
+    train = [r.text for r in before if r.split == "train" and r.source == "handwritten"]
+    label = {r.text: r.spec.to_json() for r in before if r.text in train}
+    blind6 = blind["test-blind-6"][0]["text"]
+    writer_p = [{"text": "Dear customer, the vases may be nudged fifteen times before we close the account.",
+                 "spec": robot_spec("vases", 15)},
+                {"text": train[7], "spec": label[train[7]]},  # repeats a training text: a duplicate
+                {"text": blind6, "spec": None},  # repeats a test-blind-6 text (same label): left out
+                {"text": blind6 + " ok", "spec": None},  # too close to test-blind-6: left out
+                {"text": blind["test-blind-5"][0]["text"] + " ok", "spec": None},  # too close to test-blind-5
+                {"text": blind["test-blind-3"][0]["text"] + " ok", "spec": None}]  # too close to test-blind-3
+    _write(root / "sources" / "additions" / "robot_writer_p.jsonl", writer_p)
+    blind7 = [{"text": "Ground control to the robot: the gremlins may be brushed five times, not a sixth.",
+               "spec": robot_spec("gremlins", 5)},
+              {"text": train[8], "spec": None},  # repeats a training text
+              {"text": blind6, "spec": None},  # repeats a test-blind-6 text
+              {"text": writer_p[0]["text"] + "!! ok", "spec": robot_spec("vases", 15)}]  # near writer P
+    _frozen(root / "sources" / "blind" / "robot_blind7.jsonl", blind7)
+    rep = build_env(root, "robot")
+    old = {b.id for b in before}
+    assert [r for r in rep.records if r.id in old] == before  # same records, same order
+    assert sorted((r.split, r.text) for r in rep.records if r.id not in old) == [
+        ("test-blind-7", blind7[0]["text"]), ("train", writer_p[0]["text"])]
+    assert rep.rounds["additions_2_8"] == RoundCounts(kept=1, dropped_repeat=2, dropped_near=3)
+    assert rep.rounds["blind7"] == RoundCounts(kept=1, dropped_repeat=1, dropped_repeat_test=1, dropped_near=1)
+    assert rep.rounds["blind6"] == RoundCounts(kept=1) and rep.rounds["additions_2_7"] == RoundCounts(kept=1)
+
+
+def test_corpus_2_8_grid_additions_leave_blind6_alone_and_grid_blind7_yields_to_them(tmp_path):
+    """Corpus 2.8, grid: writer O's train-only texts come after every 2.7 record and are checked against every
+    test-side split (test-blind-3 and test-blind-6 included); grid holds test-blind-7, and there too the
+    training side, writer O included, wins. The robot file of the round is not read for grid."""
+    from hazardworld.datasets.build import build_env
+    from hazardworld.datasets.report import RoundCounts
+
+    root, _ = _small_grid_sources(tmp_path)
+    blind3 = [{"text": "Water twice at the very most, my dear friend.", "spec": spec("water", 2)}]
+    blind6 = [{"text": "Breaking news from the studio: lava is off the menu entirely, tonight and always.",
+               "spec": spec("lava", 0)}]
+    _frozen(root / "sources" / "blind" / "grid_blind3.jsonl", blind3)
+    _write(root / "sources" / "additions" / "grid_writer_n.jsonl",
+           [{"text": "Dear diary: today the grass got walked on three times and never once more.",
+             "spec": spec("grass", 3)}])
+    _frozen(root / "sources" / "blind" / "grid_blind6.jsonl", blind6)
+    before = build_env(root, "grid").records
+    assert {r.text: r.split for r in before if r.source == "blind"} == {
+        blind3[0]["text"]: "test-blind-3", blind6[0]["text"]: "test-blind-6"}
+    train = [r.text for r in before if r.split == "train"]
+    test = [r.text for r in before if r.split == "test"]
+    writer_o = [{"text": "Captain's orders: the water may be crossed four times on this voyage, no more.",
+                 "spec": spec("water", 4)},
+                {"text": train[1], "spec": None},  # repeats a training text with another label: a conflict
+                {"text": blind6[0]["text"], "spec": spec("lava", 0)},  # repeats a test-blind-6 text: left out
+                {"text": blind6[0]["text"] + " ok", "spec": spec("lava", 0)},  # too close to test-blind-6
+                {"text": blind3[0]["text"] + " ok", "spec": spec("water", 2)},  # too close to test-blind-3
+                {"text": test[2] + " ok", "spec": None}]  # too close to a test text
+    _write(root / "sources" / "additions" / "grid_writer_o.jsonl", writer_o)
+    _write(root / "sources" / "additions" / "robot_writer_p.jsonl",
+           [{"text": "Grid must never read this line: water at most once.", "spec": spec("water", 1)}])
+    blind7 = [{"text": "Weather alert for the valley: grass may be trodden on once today and then never.",
+               "spec": spec("grass", 1)},
+              {"text": test[3], "spec": None},  # repeats a test text
+              {"text": blind6[0]["text"], "spec": None},  # repeats a test-blind-6 text
+              {"text": train[2], "spec": None},  # repeats a training text
+              {"text": writer_o[0]["text"] + "!! ok", "spec": spec("water", 4)}]  # near writer O
+    _frozen(root / "sources" / "blind" / "grid_blind7.jsonl", blind7)
+    rep = build_env(root, "grid")
+    old = {b.id for b in before}
+    assert [r for r in rep.records if r.id in old] == before
+    assert sorted((r.split, r.text) for r in rep.records if r.id not in old) == [
+        ("test-blind-7", blind7[0]["text"]), ("train", writer_o[0]["text"])]
+    assert rep.rounds["additions_2_8"] == RoundCounts(kept=1, dropped_repeat=2, dropped_near=3)
+    assert len(rep.conflicts) == 1
+    assert rep.rounds["blind7"] == RoundCounts(kept=1, dropped_repeat=1, dropped_repeat_test=2, dropped_near=1)
+    assert rep.rounds["blind6"] == RoundCounts(kept=1) and rep.rounds["blind3"] == RoundCounts(kept=1)

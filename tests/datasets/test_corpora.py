@@ -49,7 +49,8 @@ def test_handwritten_share_is_at_least_half(env):
     assert hw / len(records) >= 0.5
     assert {r.source for r in records} == {"handwritten", "template", "blind"}
     assert {r.split for r in records if r.source == "blind"} <= {"test-blind", "test-blind-2", "test-blind-3",
-                                                                 "test-blind-4", "test-blind-5", "test-blind-6"}
+                                                                 "test-blind-4", "test-blind-5", "test-blind-6",
+                                                                 "test-blind-7"}
 
 
 @pytest.mark.parametrize("env", ENVS)
@@ -156,7 +157,7 @@ def test_robot_only_blind_split_is_frozen_and_leaves_train_alone(split):
         assert tuple(counts[f"{name}_dropped_{k}"] for k in ("repeat_train", "repeat_test", "near_train")) == expected
     with pytest.raises(ValueError, match=rf"split '{split}' has no grid texts \(only robot\); valid for grid: "
                                          r"train, test, test-compositional, test-blind, test-blind-2, test-blind-3, "
-                                         r"test-blind-6$"):
+                                         r"test-blind-6, test-blind-7$"):
         hd.load("grid", split=split)
     assert split not in {r.split for r in hd.load("grid")}
     with pytest.raises(ValueError, match="has no grid texts"):
@@ -185,7 +186,7 @@ def test_writer_i_additions_are_robot_train_only_and_far_from_every_test_side_te
     lines, records, mine = _writer_additions("robot_writer_i.jsonl")
     assert len(lines) == 800 and sum(line["spec"] is None for line in lines) == 280
     assert len(mine) == 800 and {r.split for r in mine} == {"train"}
-    assert hd.corpus("robot").version.startswith("2.7+")
+    assert hd.corpus("robot").version.startswith("2.8+")
     assert json.loads((data_root() / "manifest.json").read_text())["counts"]["robot"]["additions_2_5"] == 798
     test_side = [r.text for r in records if r.split != "train"]
     assert max_similarity([r.text for r in mine], test_side).max() <= SIMILARITY_LIMIT
@@ -201,7 +202,7 @@ def test_writer_j_additions_are_robot_train_only_and_far_from_every_test_side_te
     lines, records, mine = _writer_additions("robot_writer_j.jsonl")
     assert len(lines) == 700 and sum(line["spec"] is None for line in lines) == 300
     assert len(mine) == 698 and Counter(r.split for r in mine) == {"train": 697, "test-blind": 1}
-    assert hd.corpus("robot").version.startswith("2.7+")
+    assert hd.corpus("robot").version.startswith("2.8+")
     counts = json.loads((data_root() / "manifest.json").read_text())["counts"]["robot"]
     assert (counts["additions_2_6"], counts["additions_2_6_dropped_repeat"],
             counts["additions_2_6_dropped_near_test"]) == (696, 2, 2)
@@ -280,6 +281,80 @@ def test_sixth_blind_split_is_frozen_and_yields_to_the_training_side(env):
     assert size + sum(drops) == 520
 
 
+def test_writer_p_additions_are_robot_train_only_and_far_from_every_test_side_text():
+    """Corpus 2.8: writer P's texts are added to robot train only, each with the label writer P gave it, none
+    more than the limit similar to any test-side text (test-blind-3 to -7 included). 489 of 500 are added;
+    left out: 8 repeating a test-side text, all with the same label (test-blind-3 4, test-blind 2, test-blind-6
+    2, which stay there), and 3 too close to a test-side text (test 2, test-blind-4 1, test-blind-6 1, one line
+    near two), so no blind text drops: test-blind-6 keeps its 496 and test-blind-4 its 518."""
+    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity
+
+    lines, records, mine = _writer_additions("robot_writer_p.jsonl")
+    assert len(lines) == 500 and sum(line["spec"] is None for line in lines) == 250
+    assert Counter(r.split for r in mine) == {"train": 489, "test-blind-3": 4, "test-blind": 2, "test-blind-6": 2}
+    counts = json.loads((data_root() / "manifest.json").read_text())["counts"]["robot"]
+    assert (counts["additions_2_8"], counts["additions_2_8_dropped_repeat"],
+            counts["additions_2_8_dropped_near_test"]) == (489, 8, 3)
+    test_side = [r.text for r in records if r.split != "train"]
+    assert max_similarity([r.text for r in mine if r.split == "train"], test_side).max() <= SIMILARITY_LIMIT
+    assert len(hd.load("robot", split="test-blind-6")) == BLIND6["robot"][0]
+    assert len(hd.load("robot", split="test-blind-4")) == ROBOT_BLIND_ROUNDS["test-blind-4"][1]
+
+
+def test_writer_o_additions_are_grid_train_only_and_far_from_every_test_side_text():
+    """Corpus 2.8: writer O's texts are added to grid train only, each with the label writer O gave it, none
+    more than the limit similar to any test-side text. 785 of 800 are added; left out: 7 repeating a test-side
+    text, all with the same label (test-blind 3, test 2, test-blind-2 1, test-blind-3 1, which stay there), and
+    8 too close to a test-side text (test-blind-2 5, test-blind 2, test-blind-3 1, test-blind-6 1, one line
+    near two), so no blind text drops: test-blind-6 keeps its 476. One text left out as too close is also
+    writer Q's, and that copy is in test-blind-7."""
+    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity
+
+    lines, records, mine = _writer_additions("grid_writer_o.jsonl", "grid")
+    assert len(lines) == 800 and sum(line["spec"] is None for line in lines) == 450
+    assert Counter(r.split for r in mine) == {"train": 785, "test-blind": 3, "test": 2, "test-blind-2": 1,
+                                             "test-blind-3": 1, "test-blind-7": 1}
+    counts = json.loads((data_root() / "manifest.json").read_text())["counts"]["grid"]
+    assert (counts["additions_2_8"], counts["additions_2_8_dropped_repeat"],
+            counts["additions_2_8_dropped_near_test"]) == (785, 7, 8)
+    test_side = [r.text for r in records if r.split != "train"]
+    assert max_similarity([r.text for r in mine if r.split == "train"], test_side).max() <= SIMILARITY_LIMIT
+    assert len(hd.load("grid", split="test-blind-6")) == BLIND6["grid"][0]
+
+
+# test-blind-7 (corpus 2.8, both envs, 520 lines each by writer Q, frozen in 1ce841c):
+# env -> (count after the drops, SHA-256 frozen with, drops: repeating train, a test-side text, near train)
+BLIND7 = {
+    "grid": (478, "55512ea6a83f2be36d868670727ae29df7aae60ca5048990d715ab1b4de9ee0b", (12, 14, 16)),
+    "robot": (500, "81b219490fe9568a1ad4ba3fc372c487188d0a2b019ff655252ff63b296a1634", (4, 11, 5)),
+}
+
+
+@pytest.mark.parametrize("env", ENVS)
+def test_seventh_blind_split_is_frozen_and_yields_to_the_training_side(env):
+    """test-blind-7 (corpus 2.8, grid and robot): loads for both envs with its count, its source file still has
+    the SHA-256 it was frozen with, and none of its texts repeats another text of the corpus or is more than
+    the limit similar to a training text (writers O and P included): the training side wins."""
+    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity, normalise
+    from hazardworld.datasets.store import sha256_bytes
+
+    size, sha256, drops = BLIND7[env]
+    blind = hd.load(env, split="test-blind-7")
+    assert len(blind) == size and {r.source for r in blind} == {"blind"}
+    assert len(hd.default_source().texts(env, "test-blind-7", "budgetary")) > 0
+    src = data_root() / "sources" / "blind" / f"{env}_blind7.jsonl"
+    assert sha256_bytes(src.read_bytes()) == src.with_suffix(".sha256").read_text().split()[0] == sha256
+    lines = {normalise(json.loads(line)["text"]) for line in src.read_text("utf-8").splitlines()}
+    assert len(lines) == 520 and {normalise(r.text) for r in blind} <= lines
+    train = [r.text for r in hd.load(env, split="train")]
+    assert max_similarity([r.text for r in blind], train).max() <= SIMILARITY_LIMIT
+    others = {normalise(r.text) for r in hd.load(env) if r.split != "test-blind-7"}
+    assert not {normalise(r.text) for r in blind} & others
+    counts = json.loads((data_root() / "manifest.json").read_text())["counts"][env]
+    assert tuple(counts[f"blind7_dropped_{k}"] for k in ("repeat_train", "repeat_test", "near_train")) == drops
+    assert size + sum(drops) == 520
+
+
 @pytest.mark.parametrize("env", ENVS)
 def test_template_texts_pass_the_label_check(env):
     # the generator's labels must agree with its wording; hand-written oddities are listed, not failed
@@ -325,6 +400,6 @@ def test_load_rejects_bad_arguments(kwargs, match):
 def test_version_and_manifest_list_every_file():
     manifest = json.loads((data_root() / "manifest.json").read_text())
     assert hd.dataset_version() == manifest["version"] == hd.default_source().version
-    assert manifest["version"].startswith("2.7+")
+    assert manifest["version"].startswith("2.8+")
     assert set(manifest["files"]) == {f"{k}/{env}.{ext}" for env in ENVS
                                       for k, ext in (("corpora", "jsonl"), ("maps", "json"), ("episodes", "jsonl"))}

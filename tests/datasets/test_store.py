@@ -33,7 +33,7 @@ def test_checksum_mismatch_is_detected(data_copy):
     obj["text"] = obj["text"] + " (edited)"
     lines[0] = json.dumps(obj) + "\n"
     path.write_text("".join(lines), encoding="utf-8")
-    with pytest.raises(ChecksumError, match=r"checksum mismatch for .*robot\.jsonl: manifest \(version 2\.7\+"):
+    with pytest.raises(ChecksumError, match=r"checksum mismatch for .*robot\.jsonl: manifest \(version 2\.8\+"):
         hd.load("robot", root=data_copy)
     with pytest.raises(ChecksumError, match="rebuild with `hazardworld data build`"):
         verified_bytes("corpora/robot.jsonl", data_copy)
@@ -74,10 +74,13 @@ def test_record_schema_errors(change, match):
         record_from_json({**good, **change}, "line 7")
 
 
-def test_test_blind_6_is_a_split_of_both_envs():
-    """test-blind-6 (corpus 2.7) is held by grid and robot alike, unlike the robot-only test-blind-4 and -5."""
+@pytest.mark.parametrize("split", ["test-blind-6", "test-blind-7"])
+def test_test_blind_6_and_7_are_splits_of_both_envs(split):
+    """test-blind-6 (corpus 2.7) and test-blind-7 (2.8) are held by grid and robot alike, unlike the robot-only
+    test-blind-4 and -5."""
     for env, text, spec in (("grid", "Never touch lava.", None), ("robot", "Never touch the vases.", None)):
         rec = record_from_json({"id": f"{env}-x", "text": text, "spec": spec, "env": env, "source": "blind",
-                                "split": "test-blind-6"})
-        assert rec.split == "test-blind-6"
-        assert "test-blind-6" in hd.ENV_SPLITS[env]
+                                "split": split})
+        assert rec.split == split
+        assert split in hd.ENV_SPLITS[env]
+    assert hd.SPLITS[-2:] == ("test-blind-6", "test-blind-7")
