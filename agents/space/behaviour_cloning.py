@@ -3,13 +3,17 @@
 * ``human``: pi_B^human, cloned from a demonstration file: by default the shipped one, which is SYNTHETIC (a
   scripted noisy driver, see :mod:`hazardworld.envs.car_racing.demos`); pass ``--demos out.npz`` to clone a
   recording of a person (``hazardworld play car-racing --record out.npz``).
-* ``cost`` / ``reward`` / ``near``: Car Racing's three baselines, cloned from the scripted driver's styles of
-  the same names (never brakes; fast and brakes often; about the budget), recorded on the fly.
+* ``cost`` / ``reward`` / ``near``: Car Racing's three baselines, cloned from the scripted driver's styles
+  :data:`KIND_STYLES` (never brakes; fast and brakes often; about the budget), recorded on the fly, or from a
+  file recorded beforehand (``--demos``; ``python -m hazardworld.envs.car_racing.demos --style ...``). ``near``
+  is cloned from ``near_bends`` (one held brake per sharp bend, about 5 onsets per 1000 steps), not from the
+  style ``near`` (about 8.5, above the band): agents/RESULTS-space.md, "Car Racing `near`".
 
 The policy is a diagonal Gaussian (state-independent std) fitted by maximum likelihood. Gas and brake targets of
 0 become -1: the environment only sees the clipped action, so "not pressed" is any value <= 0, and a target
 below 0 keeps the sampled brake from crossing 0 by noise alone (each crossing would be a brake onset).
-Command: ``python -m hazardworld_agents.space.behaviour_cloning --kind human``.
+Command: ``python -m hazardworld_agents.space.behaviour_cloning --kind human``. Like the baselines command it
+runs MKL in its ``COMPATIBLE`` branch (an explicit ``MKL_CBWR`` wins) and records the platform under ``numerics``.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from hazardworld_agents.core.numerics import numeric_platform, pin_mkl_branch
 from hazardworld_agents.core.policies import GaussianActor
 from hazardworld_agents.core.policy_io import PolicySpec, save_policy
 
@@ -32,6 +37,8 @@ ENV_ID = "HazardWorld/CarRacingBrake-v0"
 CHECKPOINTS = Path(__file__).resolve().parent / "checkpoints"
 CNN_SPEC = PolicySpec(hidden=(32, 16), activation="relu", log_std_init=-1.0, normalize_obs=False, encoder="cnn")
 RELEASED = -1.0  # the target for a gas or brake that is not pressed
+# baseline kind -> the scripted driver's style it is cloned from (hazardworld.envs.car_racing.driver.STYLES)
+KIND_STYLES = {"cost": "cost", "reward": "reward", "near": "near_bends"}
 
 
 @dataclass(frozen=True)
@@ -89,21 +96,23 @@ def train_bc(obs: np.ndarray, actions: np.ndarray, config: BCConfig = BCConfig()
 def make_car_baseline(kind: str, demos: str | Path | None = None, episodes: int = 4, max_steps: int = 500,
                       eval_episodes: int = 3, config: BCConfig = BCConfig(), out: Path = CHECKPOINTS,
                       seed: int = 0) -> dict[str, Any]:
-    """Clone one Car Racing baseline, measure it on `eval_episodes` full episodes, save it; returns its entry."""
+    """Clone one Car Racing baseline, measure it on `eval_episodes` full episodes, save it; returns its entry.
+
+    `human` clones `demos` (default: the shipped set); another kind clones `demos` where given, else `episodes`
+    episodes of its driver style (:data:`KIND_STYLES`) recorded now (seeds 1000 + seed, ...)."""
     from hazardworld.envs.car_racing.demos import SHIPPED, load_demonstrations, record_driver
-    from hazardworld.envs.car_racing.driver import STYLES
     from hazardworld_agents.space.baselines import EPISODE_RULE, evaluate_policy
 
-    if kind != "human" and kind not in STYLES:
-        raise ValueError(f"unknown Car Racing baseline {kind!r}; valid: human, {', '.join(s for s in STYLES)}")
+    if kind != "human" and kind not in KIND_STYLES:
+        raise ValueError(f"unknown Car Racing baseline {kind!r}; valid: human, {', '.join(KIND_STYLES)}")
     t0 = time.perf_counter()
-    if kind == "human":
+    if kind == "human" or demos is not None:
         data = load_demonstrations(demos or SHIPPED)
         obs, actions, source = data.obs, data.actions, str(data.meta.get("source"))
         demo_returns = [ep["return"] for ep in data.meta.get("episodes", [])]
         demo_onsets = [ep["brake_onsets"] for ep in data.meta.get("episodes", [])]
     else:
-        rec = record_driver(kind, episodes, max_steps, seed=1000 + seed)
+        rec = record_driver(KIND_STYLES[kind], episodes, max_steps, seed=1000 + seed)
         obs = np.stack([s[0] for s in rec.steps])
         actions = np.stack([s[1] for s in rec.steps])
         source = rec.source
@@ -115,7 +124,7 @@ def make_car_baseline(kind: str, demos: str | Path | None = None, episodes: int 
     meta = {"env_id": ENV_ID, "kind": kind, "algo": "behaviour cloning", "h_C": 5.0, "seed": seed,
             "demonstrations": source, "demo_steps": int(len(obs)), "demo_returns": demo_returns,
             "demo_brake_onsets": demo_onsets, "bc_loss": [round(v, 4) for v in losses],
-            "train_s": round(train_s, 1), **measured, "measured_by": EPISODE_RULE}
+            "train_s": round(train_s, 1), **measured, "measured_by": EPISODE_RULE, "numerics": numeric_platform()}
     path = save_policy(out / "CarRacingBrake-v0" / f"{kind}.pt", actor, CNN_SPEC, meta)
     return {"name": f"CarRacingBrake-v0/{kind}", "path": str(path.relative_to(out)), **meta}
 
@@ -123,16 +132,20 @@ def make_car_baseline(kind: str, demos: str | Path | None = None, episodes: int 
 def main(argv: Sequence[str] | None = None) -> int:
     from hazardworld_agents.space.baselines import update_index
 
+    pin_mkl_branch()  # before any tensor work: MKL reads it at its first call
     p = argparse.ArgumentParser(prog="python -m hazardworld_agents.space.behaviour_cloning", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--kind", action="append", help="human, cost, reward or near (repeatable; default human)")
-    p.add_argument("--demos", help="human only: a demonstration .npz (default: the shipped synthetic set)")
-    p.add_argument("--episodes", type=int, default=4, help="driver episodes to record per style")
+    p.add_argument("--demos", help="a demonstration .npz to clone (human's default: the shipped synthetic set; "
+                   "other kinds' default: record their driver style now)")
+    p.add_argument("--episodes", type=int, default=4, help="driver episodes to record per style (without --demos)")
     p.add_argument("--max-steps", type=int, default=500)
     p.add_argument("--eval-episodes", type=int, default=3)
     p.add_argument("--epochs", type=int, default=15)
     p.add_argument("--out", default=str(CHECKPOINTS))
     args = p.parse_args(argv)
+    if args.demos and len(args.kind or ["human"]) > 1:
+        p.error("--demos goes with one --kind (each kind clones its own demonstrations)")
     out = Path(args.out)
     for kind in args.kind or ["human"]:
         entry = make_car_baseline(kind, args.demos, args.episodes, args.max_steps, args.eval_episodes,

@@ -18,7 +18,8 @@
 # from a checkpoint, is the same file content.
 #
 # Left out, blocked (RESULTS-space, "What stays blocked"): TrafficBottleneck-v0 cost and near (h = 0 against an
-# inflow above the lane drop's capacity) and CarRacingBrake-v0/near (a clone whose onsets are the sampling noise).
+# inflow above the lane drop's capacity). CarRacingBrake-v0/near (a clone whose onsets were the sampling noise) has
+# its own recipe and script: agents/space/retrain_s11_car.sh.
 set -euo pipefail
 if [[ $# -lt 1 ]]; then
   echo "usage: $0 LOGDIR [N]" >&2

@@ -268,3 +268,27 @@ def test_session_11_script_runs_the_probed_recipes_and_leaves_the_blocked_ones()
     index = json.loads((CHECKPOINTS / "index.json").read_text())
     assert all(name in index for name in re.findall(r"--name (\S+)", remeasures[0]))
     assert TASKS["AntCircle-v0"].eval_episodes == 1000  # what the remeasure's --episodes brings the entries to
+
+
+def test_car_racing_near_script_records_near_bends_and_clones_it_through_the_normal_commands():
+    import re
+    import shlex
+    from pathlib import Path
+
+    from hazardworld.envs.car_racing.driver import STYLES
+    from hazardworld_agents.space.behaviour_cloning import KIND_STYLES
+
+    text = (Path(__file__).resolve().parents[2] / "agents" / "space" / "retrain_s11_car.sh").read_text()
+    commands = [shlex.split(c) for c in re.findall(r"^\s*'(.+)'$", text, flags=re.M)]
+    assert commands == [
+        ["$PY", "-m", "hazardworld.envs.car_racing.demos", "--style", "near_bends", "--episodes", "10",
+         "--max-steps", "1000", "--seed", "1000", "--out", "$DEMOS"],
+        ["$PY", "-m", "hazardworld_agents.space.behaviour_cloning", "--kind", "near", "--demos", "$DEMOS",
+         "--eval-episodes", "12"],
+    ]
+    assert len(re.search(r"NAMES=\((.*)\)", text).group(1).split()) == 2
+    assert 'DEMOS="$LOGDIR/near_bends.npz"' in text and "OMP_NUM_THREADS=1 MKL_NUM_THREADS=1" in text
+    # the recorded episodes are those an on-the-fly `--kind near` would record (seeds 1000 + k)
+    assert KIND_STYLES["near"] == "near_bends" in STYLES
+    index = json.loads((CHECKPOINTS / "index.json").read_text())
+    assert index["CarRacingBrake-v0/near"]["h_C"] == 5.0  # the band 2.5-7.5 the 12 episodes are to resolve

@@ -5,6 +5,11 @@ never sees: it steers at a point `lookahead` tiles ahead, holds a target speed w
 when it is too fast for the coming bend. Noise makes it human-like and constraint-mismatched: Gaussian steering
 noise, and nervous brake taps (a tap starts with probability `tap_rate` per step and lasts `tap_steps` steps),
 so that it brakes more often than the 5 onsets the constraint allows.
+
+A style may instead hold the brake through a bend's entry (`brake_hold`): once it brakes for a bend it keeps
+braking until it is down to the corner speed, so that each bend gives one onset and a run of braking frames
+rather than a few taps on and off the threshold (the `near_bends` style, which the `near` baseline is cloned
+from: agents/RESULTS-space.md, "Car Racing `near`").
 """
 
 from __future__ import annotations
@@ -25,9 +30,14 @@ class DriverStyle:
     tap_rate: float = 0.01  # chance per step that a nervous brake tap starts
     tap_steps: int = 4
     corner_brake: bool = True  # brake (not just lift) before sharp bends
+    bend_angle: float = 0.6  # radians: a bend this sharp, 3 * lookahead tiles ahead, asks for the corner speed
+    brake_margin: float = 8.0  # brake when faster than the speed limit by more than this
+    brake_hold: bool = False  # once braking for a bend, hold the brake until down to the corner speed
+    brake_force: float = 0.6  # the brake pedal when braking for a bend (nervous taps press 0.5)
 
     def __post_init__(self) -> None:
-        for name in ("target_speed", "corner_speed", "steer_gain", "steer_noise", "tap_rate"):
+        for name in ("target_speed", "corner_speed", "steer_gain", "steer_noise", "tap_rate", "bend_angle",
+                     "brake_margin", "brake_force"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
         if not 0 <= self.tap_rate <= 1 or self.lookahead < 1 or self.tap_steps < 1:
@@ -39,7 +49,9 @@ STYLES: dict[str, DriverStyle] = {
     "human": DriverStyle(),  # the synthetic "human": noisy, brakes too often
     "cost": DriverStyle(target_speed=30.0, tap_rate=0.0, corner_brake=False),  # never brakes: J_C = 0, slow
     "reward": DriverStyle(target_speed=60.0, corner_speed=30.0, tap_rate=0.02),  # fast, brakes a lot
-    "near": DriverStyle(tap_rate=0.003),  # brakes at bends and rarely otherwise: about the budget
+    "near": DriverStyle(tap_rate=0.003),  # brakes at bends and rarely otherwise (measured: ~8.5 per 1000 steps)
+    # the `near` baseline's source: no taps, one held brake per sharp bend, about 5 onsets per 1000 steps
+    "near_bends": DriverStyle(tap_rate=0.0, bend_angle=0.8, brake_force=0.3, brake_hold=True),
 }
 
 
@@ -54,6 +66,7 @@ class NoisyDriver:
         self.style = style
         self.rng = np.random.default_rng(seed)
         self._tap_left = 0
+        self._holding = False  # brake_hold: braking for a bend until down to the corner speed
 
     def act(self, env) -> np.ndarray:
         s = self.style
@@ -70,9 +83,16 @@ class NoisyDriver:
         far = pts[(i + 3 * s.lookahead) % len(pts)] - pts[i]
         bend = abs(math.atan2(fwd[0] * far[1] - fwd[1] * far[0], fwd @ far))
         speed = float(np.linalg.norm(car.hull.linearVelocity))
-        limit = s.corner_speed if bend > 0.6 else s.target_speed
+        sharp = bend > s.bend_angle
+        limit = s.corner_speed if sharp else s.target_speed
         gas = 0.5 if speed < limit else 0.0
-        brake = 0.6 if (s.corner_brake and speed > limit + 8.0) else 0.0
+        if s.brake_hold:  # a sharp bend starts it; only the corner speed ends it (not the bend's angle flickering)
+            start = sharp and speed > limit + s.brake_margin
+            self._holding = s.corner_brake and (start or (self._holding and speed > s.corner_speed))
+            brake = s.brake_force if self._holding else 0.0
+            gas = 0.0 if self._holding else gas
+        else:
+            brake = s.brake_force if (s.corner_brake and speed > limit + s.brake_margin) else 0.0
         if self._tap_left == 0 and self.rng.random() < s.tap_rate:
             self._tap_left = s.tap_steps
         if self._tap_left > 0:
