@@ -229,7 +229,10 @@ def test_remeasure_on_more_episodes_keeps_the_policy_and_the_earlier_figures(tmp
     assert new["episodes"] == 24 and after["meta"]["episodes"] == 24 and after["meta"]["J_C"] == new["J_C"]
     assert new["earlier_measures"] == [{k: entry[k] for k in ("J_R", "J_C", "J_C_se", "length", "episodes")}
                                        | {"matches": matches_kind("near", entry["J_C"], 1.0)}]
-    assert new["remeasure_numerics"]["mkl_branch"] == "COMPATIBLE"
+    # in this process MKL ran before main() could pin it, so the record must say what it actually ran with
+    # (the pinned branch in a fresh process is test_ant_determinism's baselines-command test)
+    from hazardworld_agents.core.numerics import mkl_branch
+    assert new["remeasure_numerics"]["mkl_branch"] == mkl_branch()
     env = make_vector_env(task.env_id, 1)
     actor, _ = load_policy(tmp_path / entry["path"], env.single_observation_space, env.single_action_space)
     env.close()
