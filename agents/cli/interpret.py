@@ -9,7 +9,9 @@ from __future__ import annotations
 import argparse
 import json
 
-DEFAULT = "polco-minilm-ft"  # the fine-tuned parser; the research's polco-lstm / polco-minilm read grid texts only
+# the fine-tuned parser reported on test-blind-7 (agents/polco/RESULTS.md, corpus 2.8); the research's
+# polco-lstm / polco-minilm read grid texts only
+DEFAULT = "polco-minilm-ft8"
 UNSURE_BELOW = 0.6  # for interpreters that do not state their own
 
 

@@ -66,6 +66,18 @@ def test_cli_interpret(tiny_interpreter, capsys):
     assert main(["interpret", "x", "--interpreter", "nope"]) == 2
 
 
+def test_cli_interpret_defaults_to_the_parser_reported_on_the_last_blind_round(capsys):
+    from hazardworld_agents.cli.interpret import DEFAULT
+
+    assert DEFAULT == "polco-minilm-ft8"
+    assert main(["interpret", "stepping on grass turns the water deadly", "--json"]) == 0
+    row = json.loads(capsys.readouterr().out)
+    assert row["interpreter"] == "polco-minilm-ft8" and row["unsure"] is False
+    assert row["spec"] == {"type": "sequential", "trigger": "grass", "entity": "water", "order": "after"}
+    assert main(["interpret", "keep half a metre from the gremlins", "--env", "robot", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["spec"] == {"type": "relational", "entity": "gremlins", "distance": 0.5}
+
+
 def test_preparse_reads_every_training_text_before_the_first_rollout(tiny_interpreter):
     from hazardworld_agents.polco.corpus import corpus_texts
     from hazardworld_agents.polco.train import build_agent

@@ -1,6 +1,6 @@
 """The slot parsers retrained with polco-minilm-ft's recipe on later corpora (ft2 on 2.1, ft3 on 2.2, ft4 on 2.3,
-ft5 on 2.5, ft6 on 2.6, ft7 on 2.7): shipped small, weights-only, trained on their corpus's train split only, and as accurate
-on a grid test sample as their measured evaluations say."""
+ft5 on 2.5, ft6 on 2.6, ft7 on 2.7, ft8 on 2.8): shipped small, weights-only, trained on their corpus's train
+split only, and as accurate on a grid test sample as their measured evaluations say."""
 
 from __future__ import annotations
 
@@ -20,6 +20,7 @@ RETRAINED = {
     "polco-minilm-ft5": ("2.5+", 9_695, 0.972),
     "polco-minilm-ft6": ("2.6+", 9_695, 0.965),
     "polco-minilm-ft7": ("2.7+", 10_273, 0.965),
+    "polco-minilm-ft8": ("2.8+", 11_058, 0.974),
 }
 
 
