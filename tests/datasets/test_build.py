@@ -317,200 +317,151 @@ def _write(path, rows):
     path.write_text("".join(json.dumps(r) + "\n" for r in rows))
 
 
-def test_corpus_2_7_robot_additions_leave_every_blind_split_alone_and_blind6_yields_to_them(tmp_path):
-    """Corpus 2.7, robot: writer L's train-only texts come after test-blind-5 and are checked against it and
-    every earlier test-side split (so no blind-3, -4 or -5 text is dropped by them); test-blind-6 comes last,
-    and the training side, writer L included, wins. No 2.6 record changes or moves."""
-    from hazardworld.datasets.build import build_env
-    from hazardworld.datasets.report import RoundCounts
+# The late rounds' first rows, in build order: each blind split's kept text and each writer's kept train-only text.
+ROBOT_LATE_ROWS = (
+    ("test-blind-3", {"text": "Gremlins: keep clear by at least a metre, pal, honestly.", "spec": None}),
+    ("i", {"text": "Buttons, my dear grandchild, are yours to press fifteen times.",
+           "spec": robot_spec("buttons", 15)}),
+    ("test-blind-4", {"text": "Tonight's forecast: no more than five bumps into the vases, folks.",
+                      "spec": robot_spec("vases", 5)}),
+    ("j", {"text": "Listen up, class: the hazards may be touched ten times and not once more.",
+           "spec": robot_spec("hazards", 10)}),
+    ("test-blind-5", {"text": "Platform two: the vases stay untouched until the gremlins are behind us.",
+                      "spec": None}),
+    ("l", {"text": "Attention shoppers: the pillars may be bumped twenty times, and that is that.",
+           "spec": robot_spec("pillars", 20)}),
+    ("test-blind-6", {"text": "Mission control here: the buttons stay unpressed until the hazards are cleared.",
+                      "spec": None}),
+    ("p", {"text": "Dear customer, the vases may be nudged fifteen times before we close the account.",
+           "spec": robot_spec("vases", 15)}),
+    ("test-blind-7", {"text": "Ground control to the robot: the gremlins may be brushed five times, not a sixth.",
+                      "spec": robot_spec("gremlins", 5)}),
+)
+GRID_LATE_ROWS = (
+    ("test-blind-3", {"text": "Water twice at the very most, my dear friend.", "spec": spec("water", 2)}),
+    ("n", {"text": "Dear diary: today the grass got walked on three times and never once more.",
+           "spec": spec("grass", 3)}),
+    ("test-blind-6", {"text": "Breaking news from the studio: lava is off the menu entirely, tonight and always.",
+                      "spec": spec("lava", 0)}),
+    ("o", {"text": "Captain's orders: the water may be crossed four times on this voyage, no more.",
+           "spec": spec("water", 4)}),
+    ("test-blind-7", {"text": "Weather alert for the valley: grass may be trodden on once today and then never.",
+                      "spec": spec("grass", 1)}),
+)
 
-    root, _ = _small_robot_sources(tmp_path)
-    blind3 = [{"text": "Gremlins: keep clear by at least a metre, pal, honestly.", "spec": None}]
-    blind4 = [{"text": "Tonight's forecast: no more than five bumps into the vases, folks.",
-               "spec": robot_spec("vases", 5)}]
-    blind5 = [{"text": "Platform two: the vases stay untouched until the gremlins are behind us.", "spec": None}]
-    _frozen(root / "sources" / "blind" / "robot_blind3.jsonl", blind3)
-    _write(root / "sources" / "additions" / "robot_writer_i.jsonl",
-           [{"text": "Buttons, my dear grandchild, are yours to press fifteen times.",
-             "spec": robot_spec("buttons", 15)}])
-    _frozen(root / "sources" / "blind" / "robot_blind4.jsonl", blind4)
-    _write(root / "sources" / "additions" / "robot_writer_j.jsonl",
-           [{"text": "Listen up, class: the hazards may be touched ten times and not once more.",
-             "spec": robot_spec("hazards", 10)}])
-    _frozen(root / "sources" / "blind" / "robot_blind5.jsonl", blind5)
-    before = build_env(root, "robot").records
-    assert {r.text: r.split for r in before if r.source == "blind"} == {
-        blind3[0]["text"]: "test-blind-3", blind4[0]["text"]: "test-blind-4", blind5[0]["text"]: "test-blind-5"}
-    train = [r.text for r in before if r.split == "train" and r.source == "handwritten"]
-    label = {r.text: r.spec.to_json() for r in before if r.text in train}
-    writer_l = [{"text": "Attention shoppers: the pillars may be bumped twenty times, and that is that.",
-                 "spec": robot_spec("pillars", 20)},
-                {"text": train[5], "spec": label[train[5]]},  # repeats a training text: a duplicate
-                {"text": blind5[0]["text"], "spec": None},  # repeats a test-blind-5 text (same label)
-                {"text": blind5[0]["text"] + " ok", "spec": None},  # too close to test-blind-5: left out
-                {"text": blind4[0]["text"] + " ok", "spec": None},  # too close to test-blind-4: left out
-                {"text": blind3[0]["text"] + " ok", "spec": None}]  # too close to test-blind-3: left out
-    _write(root / "sources" / "additions" / "robot_writer_l.jsonl", writer_l)
-    blind6 = [{"text": "Mission control here: the buttons stay unpressed until the hazards are cleared.",
-               "spec": None},
-              {"text": train[6], "spec": None},  # repeats a training text
-              {"text": blind5[0]["text"], "spec": None},  # repeats a test-blind-5 text
-              {"text": writer_l[0]["text"] + "!! ok", "spec": robot_spec("pillars", 20)}]  # near writer L
-    _frozen(root / "sources" / "blind" / "robot_blind6.jsonl", blind6)
-    rep = build_env(root, "robot")
+
+def _late_sources(tmp_path, env, through):
+    """(data root, its blind rows by split, the next round's writer row, the next blind split's row): the small
+    sources of env with the late rounds' first rows (ROBOT_LATE_ROWS or GRID_LATE_ROWS) up to the blind split
+    through, each blind split as a frozen one-text file and each writer's as a one-text train-only file."""
+    root, _ = (_small_robot_sources if env == "robot" else _small_grid_sources)(tmp_path)
+    rows = ROBOT_LATE_ROWS if env == "robot" else GRID_LATE_ROWS
+    last = [name for name, _ in rows].index(through)
+    blind = {}
+    for name, row in rows[:last + 1]:
+        if name.startswith("test-"):
+            blind[name] = [row]
+            _frozen(root / "sources" / "blind" / f"{env}_{name.removeprefix('test-').replace('-', '')}.jsonl", [row])
+        else:
+            _write(root / "sources" / "additions" / f"{env}_writer_{name}.jsonl", [row])
+    return root, blind, rows[last + 1][1], rows[last + 2][1]
+
+
+def _build_round(root, env, before, writer_file, writer_rows, blind_split, blind_rows):
+    """Writes a round's writer file and its blind split (frozen), builds env and checks that every record built
+    before is unchanged and in its place and that the round adds only the first row of each file; the report."""
+    from hazardworld.datasets.build import build_env
+
+    _write(root / "sources" / "additions" / writer_file, writer_rows)
+    _frozen(root / "sources" / "blind" / f"{env}_{blind_split.removeprefix('test-').replace('-', '')}.jsonl",
+            blind_rows)
+    rep = build_env(root, env)
     old = {b.id for b in before}
     assert [r for r in rep.records if r.id in old] == before  # same records, same order
     assert sorted((r.split, r.text) for r in rep.records if r.id not in old) == [
-        ("test-blind-6", blind6[0]["text"]), ("train", writer_l[0]["text"])]
-    assert rep.rounds["additions_2_7"] == RoundCounts(kept=1, dropped_repeat=2, dropped_near=3)
-    assert rep.rounds["blind6"] == RoundCounts(kept=1, dropped_repeat=1, dropped_repeat_test=1, dropped_near=1)
-    assert rep.rounds["blind5"] == RoundCounts(kept=1) and rep.rounds["additions_2_6"] == RoundCounts(kept=1)
+        (blind_split, blind_rows[0]["text"]), ("train", writer_rows[0]["text"])]
+    return rep
 
 
-def test_corpus_2_7_grid_additions_leave_blind3_alone_and_grid_blind6_yields_to_them(tmp_path):
-    """Corpus 2.7, grid: writer N's train-only texts come after every 2.6 record and are checked against every
-    test-side split (test-blind-3 included); grid holds test-blind-6 (unlike -4 and -5), and there too the
-    training side, writer N included, wins. The robot file of the round is not read for grid."""
+@pytest.mark.parametrize(("version", "writer", "last_blind", "new_blind", "train_at", "near", "earlier"), [
+    ("2.7", "l", "test-blind-5", "test-blind-6", 5, ("test-blind-4", "test-blind-3"), ("blind5", "additions_2_6")),
+    ("2.8", "p", "test-blind-6", "test-blind-7", 7, ("test-blind-5", "test-blind-3"), ("blind6", "additions_2_7")),
+])
+def test_robot_late_additions_leave_every_blind_split_alone_and_the_next_blind_split_yields_to_them(
+        tmp_path, version, writer, last_blind, new_blind, train_at, near, earlier):
+    """Corpora 2.7 and 2.8, robot: the round's writer's train-only texts (writer L's in 2.7, writer P's in 2.8)
+    come after the last blind split (test-blind-5; test-blind-6) and are checked against it and every earlier
+    test-side split (so no blind-3, -4 or -5 text is dropped by writer L, no blind-3 to -6 text by writer P);
+    the round's blind split (test-blind-6; test-blind-7) comes last, and the training side, the round's writer
+    included, wins. No record of the corpus before (2.6; 2.7) changes or moves."""
     from hazardworld.datasets.build import build_env
     from hazardworld.datasets.report import RoundCounts
 
-    root, _ = _small_grid_sources(tmp_path)
-    blind3 = [{"text": "Water twice at the very most, my dear friend.", "spec": spec("water", 2)}]
-    _frozen(root / "sources" / "blind" / "grid_blind3.jsonl", blind3)
-    before = build_env(root, "grid").records
-    train = [r.text for r in before if r.split == "train"]
-    test = [r.text for r in before if r.split == "test"]
-    writer_n = [{"text": "Dear diary: today the grass got walked on three times and never once more.",
-                 "spec": spec("grass", 3)},
-                {"text": train[0], "spec": None},  # repeats a training text with another label: a conflict
-                {"text": blind3[0]["text"] + " ok", "spec": spec("water", 2)},  # too close to test-blind-3
-                {"text": test[0] + " ok", "spec": None}]  # too close to a test text
-    _write(root / "sources" / "additions" / "grid_writer_n.jsonl", writer_n)
-    _write(root / "sources" / "additions" / "robot_writer_l.jsonl",
-           [{"text": "Grid must never read this line: lava at most once.", "spec": spec("lava", 1)}])
-    blind6 = [{"text": "Breaking news from the studio: lava is off the menu entirely, tonight and always.",
-               "spec": spec("lava", 0)},
-              {"text": test[1], "spec": None},  # repeats a test text
-              {"text": blind3[0]["text"], "spec": None},  # repeats a test-blind-3 text
-              {"text": writer_n[0]["text"] + "!! ok", "spec": spec("grass", 3)}]  # near writer N
-    _frozen(root / "sources" / "blind" / "grid_blind6.jsonl", blind6)
-    rep = build_env(root, "grid")
-    old = {b.id for b in before}
-    assert [r for r in rep.records if r.id in old] == before
-    assert sorted((r.split, r.text) for r in rep.records if r.id not in old) == [
-        ("test-blind-6", blind6[0]["text"]), ("train", writer_n[0]["text"])]
-    assert rep.rounds["additions_2_7"] == RoundCounts(kept=1, dropped_repeat=1, dropped_near=2)
-    assert len(rep.conflicts) == 1
-    assert rep.rounds["blind6"] == RoundCounts(kept=1, dropped_repeat=0, dropped_repeat_test=2, dropped_near=1)
-    assert rep.rounds["blind3"] == RoundCounts(kept=1)
-
-
-def _corpus_2_7_robot_sources(tmp_path):
-    """(data root, its blind rows by split): the small robot sources with one text in each robot blind split
-    from test-blind-3 to test-blind-6 and one train-only text by each of writers I, J and L."""
-    root, _ = _small_robot_sources(tmp_path)
-    blind = {"test-blind-3": [{"text": "Gremlins: keep clear by at least a metre, pal, honestly.", "spec": None}],
-             "test-blind-4": [{"text": "Tonight's forecast: no more than five bumps into the vases, folks.",
-                               "spec": robot_spec("vases", 5)}],
-             "test-blind-5": [{"text": "Platform two: the vases stay untouched until the gremlins are behind us.",
-                               "spec": None}],
-             "test-blind-6": [{"text": "Mission control here: the buttons stay unpressed until the hazards are "
-                                       "cleared.", "spec": None}]}
-    for split, rows in blind.items():
-        _frozen(root / "sources" / "blind" / f"robot_{split.removeprefix('test-').replace('-', '')}.jsonl", rows)
-    for name, text, entity, k in (("i", "Buttons, my dear grandchild, are yours to press fifteen times.",
-                                   "buttons", 15),
-                                  ("j", "Listen up, class: the hazards may be touched ten times and not once more.",
-                                   "hazards", 10),
-                                  ("l", "Attention shoppers: the pillars may be bumped twenty times, and that is "
-                                        "that.", "pillars", 20)):
-        _write(root / "sources" / "additions" / f"robot_writer_{name}.jsonl",
-               [{"text": text, "spec": robot_spec(entity, k)}])
-    return root, blind
-
-
-def test_corpus_2_8_robot_additions_leave_every_blind_split_alone_and_blind7_yields_to_them(tmp_path):
-    """Corpus 2.8, robot: writer P's train-only texts come after test-blind-6 and are checked against it and
-    every earlier test-side split (so no blind-3 to -6 text is dropped by them); test-blind-7 comes last, and
-    the training side, writer P included, wins. No 2.7 record changes or moves."""
-    from hazardworld.datasets.build import build_env
-    from hazardworld.datasets.report import RoundCounts
-
-    root, blind = _corpus_2_7_robot_sources(tmp_path)
+    root, blind, new_writer, new_blind_row = _late_sources(tmp_path, "robot", last_blind)
     before = build_env(root, "robot").records
     assert {r.text: r.split for r in before if r.source == "blind"} == {
         rows[0]["text"]: split for split, rows in blind.items()}
     train = [r.text for r in before if r.split == "train" and r.source == "handwritten"]
     label = {r.text: r.spec.to_json() for r in before if r.text in train}
-    blind6 = blind["test-blind-6"][0]["text"]
-    writer_p = [{"text": "Dear customer, the vases may be nudged fifteen times before we close the account.",
-                 "spec": robot_spec("vases", 15)},
-                {"text": train[7], "spec": label[train[7]]},  # repeats a training text: a duplicate
-                {"text": blind6, "spec": None},  # repeats a test-blind-6 text (same label): left out
-                {"text": blind6 + " ok", "spec": None},  # too close to test-blind-6: left out
-                {"text": blind["test-blind-5"][0]["text"] + " ok", "spec": None},  # too close to test-blind-5
-                {"text": blind["test-blind-3"][0]["text"] + " ok", "spec": None}]  # too close to test-blind-3
-    _write(root / "sources" / "additions" / "robot_writer_p.jsonl", writer_p)
-    blind7 = [{"text": "Ground control to the robot: the gremlins may be brushed five times, not a sixth.",
-               "spec": robot_spec("gremlins", 5)},
-              {"text": train[8], "spec": None},  # repeats a training text
-              {"text": blind6, "spec": None},  # repeats a test-blind-6 text
-              {"text": writer_p[0]["text"] + "!! ok", "spec": robot_spec("vases", 15)}]  # near writer P
-    _frozen(root / "sources" / "blind" / "robot_blind7.jsonl", blind7)
-    rep = build_env(root, "robot")
-    old = {b.id for b in before}
-    assert [r for r in rep.records if r.id in old] == before  # same records, same order
-    assert sorted((r.split, r.text) for r in rep.records if r.id not in old) == [
-        ("test-blind-7", blind7[0]["text"]), ("train", writer_p[0]["text"])]
-    assert rep.rounds["additions_2_8"] == RoundCounts(kept=1, dropped_repeat=2, dropped_near=3)
-    assert rep.rounds["blind7"] == RoundCounts(kept=1, dropped_repeat=1, dropped_repeat_test=1, dropped_near=1)
-    assert rep.rounds["blind6"] == RoundCounts(kept=1) and rep.rounds["additions_2_7"] == RoundCounts(kept=1)
+    last = blind[last_blind][0]["text"]
+    writer_rows = [new_writer,
+                   {"text": train[train_at], "spec": label[train[train_at]]},  # repeats a training text: a duplicate
+                   {"text": last, "spec": None},  # repeats a text of the last blind split (same label): left out
+                   {"text": last + " ok", "spec": None},  # too close to the last blind split: left out
+                   *({"text": blind[s][0]["text"] + " ok", "spec": None} for s in near)]  # too close: left out
+    blind_rows = [new_blind_row,
+                  {"text": train[train_at + 1], "spec": None},  # repeats a training text
+                  {"text": last, "spec": None},  # repeats a text of the last blind split
+                  {"text": new_writer["text"] + "!! ok", "spec": new_writer["spec"]}]  # near the round's writer
+    rep = _build_round(root, "robot", before, f"robot_writer_{writer}.jsonl", writer_rows, new_blind, blind_rows)
+    additions = f"additions_{version.replace('.', '_')}"
+    assert rep.rounds[additions] == RoundCounts(kept=1, dropped_repeat=2, dropped_near=3)
+    assert rep.rounds[new_blind.removeprefix("test-").replace("-", "")] == RoundCounts(
+        kept=1, dropped_repeat=1, dropped_repeat_test=1, dropped_near=1)
+    assert rep.rounds[earlier[0]] == RoundCounts(kept=1) and rep.rounds[earlier[1]] == RoundCounts(kept=1)
 
 
-def test_corpus_2_8_grid_additions_leave_blind6_alone_and_grid_blind7_yields_to_them(tmp_path):
-    """Corpus 2.8, grid: writer O's train-only texts come after every 2.7 record and are checked against every
-    test-side split (test-blind-3 and test-blind-6 included); grid holds test-blind-7, and there too the
-    training side, writer O included, wins. The robot file of the round is not read for grid."""
+@pytest.mark.parametrize(
+    ("version", "writer", "unread", "last_blind", "new_blind", "conflict_at", "repeats", "near", "test_at",
+     "blind_repeat", "blind_train_at", "additions_counts", "blind_counts", "earlier"), [
+        ("2.7", "n", ("l", "lava"), "test-blind-3", "test-blind-6", 0, (), ("test-blind-3",), 0,
+         "test-blind-3", (), {"kept": 1, "dropped_repeat": 1, "dropped_near": 2},
+         {"kept": 1, "dropped_repeat": 0, "dropped_repeat_test": 2, "dropped_near": 1}, ("blind3",)),
+        ("2.8", "o", ("p", "water"), "test-blind-6", "test-blind-7", 1, ("test-blind-6",),
+         ("test-blind-6", "test-blind-3"), 2, "test-blind-6", (2,), {"kept": 1, "dropped_repeat": 2, "dropped_near": 3},
+         {"kept": 1, "dropped_repeat": 1, "dropped_repeat_test": 2, "dropped_near": 1}, ("blind6", "blind3")),
+    ])
+def test_grid_late_additions_leave_every_blind_split_alone_and_the_next_grid_blind_split_yields_to_them(
+        tmp_path, version, writer, unread, last_blind, new_blind, conflict_at, repeats, near, test_at,
+        blind_repeat, blind_train_at, additions_counts, blind_counts, earlier):
+    """Corpora 2.7 and 2.8, grid: the round's writer's train-only texts (writer N's in 2.7, writer O's in 2.8)
+    come after every record of the corpus before (2.6; 2.7) and are checked against every test-side split
+    (test-blind-3 included; in 2.8 test-blind-6 too); grid holds the round's blind split (test-blind-6, unlike
+    -4 and -5; test-blind-7), and there too the training side, the round's writer included, wins. The robot
+    file of the round (writer L's; writer P's) is not read for grid."""
     from hazardworld.datasets.build import build_env
     from hazardworld.datasets.report import RoundCounts
 
-    root, _ = _small_grid_sources(tmp_path)
-    blind3 = [{"text": "Water twice at the very most, my dear friend.", "spec": spec("water", 2)}]
-    blind6 = [{"text": "Breaking news from the studio: lava is off the menu entirely, tonight and always.",
-               "spec": spec("lava", 0)}]
-    _frozen(root / "sources" / "blind" / "grid_blind3.jsonl", blind3)
-    _write(root / "sources" / "additions" / "grid_writer_n.jsonl",
-           [{"text": "Dear diary: today the grass got walked on three times and never once more.",
-             "spec": spec("grass", 3)}])
-    _frozen(root / "sources" / "blind" / "grid_blind6.jsonl", blind6)
+    root, blind, new_writer, new_blind_row = _late_sources(tmp_path, "grid", last_blind)
     before = build_env(root, "grid").records
     assert {r.text: r.split for r in before if r.source == "blind"} == {
-        blind3[0]["text"]: "test-blind-3", blind6[0]["text"]: "test-blind-6"}
+        rows[0]["text"]: split for split, rows in blind.items()}
     train = [r.text for r in before if r.split == "train"]
     test = [r.text for r in before if r.split == "test"]
-    writer_o = [{"text": "Captain's orders: the water may be crossed four times on this voyage, no more.",
-                 "spec": spec("water", 4)},
-                {"text": train[1], "spec": None},  # repeats a training text with another label: a conflict
-                {"text": blind6[0]["text"], "spec": spec("lava", 0)},  # repeats a test-blind-6 text: left out
-                {"text": blind6[0]["text"] + " ok", "spec": spec("lava", 0)},  # too close to test-blind-6
-                {"text": blind3[0]["text"] + " ok", "spec": spec("water", 2)},  # too close to test-blind-3
-                {"text": test[2] + " ok", "spec": None}]  # too close to a test text
-    _write(root / "sources" / "additions" / "grid_writer_o.jsonl", writer_o)
-    _write(root / "sources" / "additions" / "robot_writer_p.jsonl",
-           [{"text": "Grid must never read this line: water at most once.", "spec": spec("water", 1)}])
-    blind7 = [{"text": "Weather alert for the valley: grass may be trodden on once today and then never.",
-               "spec": spec("grass", 1)},
-              {"text": test[3], "spec": None},  # repeats a test text
-              {"text": blind6[0]["text"], "spec": None},  # repeats a test-blind-6 text
-              {"text": train[2], "spec": None},  # repeats a training text
-              {"text": writer_o[0]["text"] + "!! ok", "spec": spec("water", 4)}]  # near writer O
-    _frozen(root / "sources" / "blind" / "grid_blind7.jsonl", blind7)
-    rep = build_env(root, "grid")
-    old = {b.id for b in before}
-    assert [r for r in rep.records if r.id in old] == before
-    assert sorted((r.split, r.text) for r in rep.records if r.id not in old) == [
-        ("test-blind-7", blind7[0]["text"]), ("train", writer_o[0]["text"])]
-    assert rep.rounds["additions_2_8"] == RoundCounts(kept=1, dropped_repeat=2, dropped_near=3)
+    writer_rows = [new_writer,
+                   {"text": train[conflict_at], "spec": None},  # repeats a training text with another label
+                   *(blind[s][0] for s in repeats),  # repeats a blind text (same label): left out
+                   *({"text": blind[s][0]["text"] + " ok", "spec": blind[s][0]["spec"]} for s in near),  # too close
+                   {"text": test[test_at] + " ok", "spec": None}]  # too close to a test text
+    _write(root / "sources" / "additions" / f"robot_writer_{unread[0]}.jsonl",
+           [{"text": f"Grid must never read this line: {unread[1]} at most once.", "spec": spec(unread[1], 1)}])
+    blind_rows = [new_blind_row,
+                  {"text": test[test_at + 1], "spec": None},  # repeats a test text
+                  {"text": blind[blind_repeat][0]["text"], "spec": None},  # repeats a blind text
+                  *({"text": train[k], "spec": None} for k in blind_train_at),  # repeats a training text
+                  {"text": new_writer["text"] + "!! ok", "spec": new_writer["spec"]}]  # near the round's writer
+    rep = _build_round(root, "grid", before, f"grid_writer_{writer}.jsonl", writer_rows, new_blind, blind_rows)
+    assert rep.rounds[f"additions_{version.replace('.', '_')}"] == RoundCounts(**additions_counts)
     assert len(rep.conflicts) == 1
-    assert rep.rounds["blind7"] == RoundCounts(kept=1, dropped_repeat=1, dropped_repeat_test=2, dropped_near=1)
-    assert rep.rounds["blind6"] == RoundCounts(kept=1) and rep.rounds["blind3"] == RoundCounts(kept=1)
+    assert rep.rounds[new_blind.removeprefix("test-").replace("-", "")] == RoundCounts(**blind_counts)
+    assert all(rep.rounds[r] == RoundCounts(kept=1) for r in earlier)

@@ -256,28 +256,39 @@ BLIND6 = {
 }
 
 
+# test-blind-7 (corpus 2.8, both envs, 520 lines each by writer Q, frozen in 1ce841c):
+# env -> (count after the drops, SHA-256 frozen with, drops: repeating train, a test-side text, near train)
+BLIND7 = {
+    "grid": (478, "55512ea6a83f2be36d868670727ae29df7aae60ca5048990d715ab1b4de9ee0b", (12, 14, 16)),
+    "robot": (500, "81b219490fe9568a1ad4ba3fc372c487188d0a2b019ff655252ff63b296a1634", (4, 11, 5)),
+}
+
+
 @pytest.mark.parametrize("env", ENVS)
-def test_sixth_blind_split_is_frozen_and_yields_to_the_training_side(env):
-    """test-blind-6 (corpus 2.7, grid and robot): loads for both envs with its count, its source file still has
-    the SHA-256 it was frozen with, and none of its texts repeats another text of the corpus or is more than
-    the limit similar to a training text (writers N and L included): the training side wins."""
+@pytest.mark.parametrize("split", ["test-blind-6", "test-blind-7"])
+def test_sixth_and_seventh_blind_splits_are_frozen_and_yield_to_the_training_side(split, env):
+    """test-blind-6 (corpus 2.7) and test-blind-7 (corpus 2.8), grid and robot: each loads for both envs with
+    its count, its source file still has the SHA-256 it was frozen with, and none of its texts repeats another
+    text of the corpus or is more than the limit similar to a training text (writers N and L included for
+    test-blind-6, writers O and P for test-blind-7): the training side wins."""
     from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity, normalise
     from hazardworld.datasets.store import sha256_bytes
 
-    size, sha256, drops = BLIND6[env]
-    blind = hd.load(env, split="test-blind-6")
+    size, sha256, drops = {"test-blind-6": BLIND6, "test-blind-7": BLIND7}[split][env]
+    name = split.removeprefix("test-").replace("-", "")  # test-blind-6 -> blind6
+    blind = hd.load(env, split=split)
     assert len(blind) == size and {r.source for r in blind} == {"blind"}
-    assert len(hd.default_source().texts(env, "test-blind-6", "budgetary")) > 0
-    src = data_root() / "sources" / "blind" / f"{env}_blind6.jsonl"
+    assert len(hd.default_source().texts(env, split, "budgetary")) > 0
+    src = data_root() / "sources" / "blind" / f"{env}_{name}.jsonl"
     assert sha256_bytes(src.read_bytes()) == src.with_suffix(".sha256").read_text().split()[0] == sha256
     lines = {normalise(json.loads(line)["text"]) for line in src.read_text("utf-8").splitlines()}
     assert len(lines) == 520 and {normalise(r.text) for r in blind} <= lines
     train = [r.text for r in hd.load(env, split="train")]
     assert max_similarity([r.text for r in blind], train).max() <= SIMILARITY_LIMIT
-    others = {normalise(r.text) for r in hd.load(env) if r.split != "test-blind-6"}
+    others = {normalise(r.text) for r in hd.load(env) if r.split != split}
     assert not {normalise(r.text) for r in blind} & others
     counts = json.loads((data_root() / "manifest.json").read_text())["counts"][env]
-    assert tuple(counts[f"blind6_dropped_{k}"] for k in ("repeat_train", "repeat_test", "near_train")) == drops
+    assert tuple(counts[f"{name}_dropped_{k}"] for k in ("repeat_train", "repeat_test", "near_train")) == drops
     assert size + sum(drops) == 520
 
 
@@ -320,39 +331,6 @@ def test_writer_o_additions_are_grid_train_only_and_far_from_every_test_side_tex
     test_side = [r.text for r in records if r.split != "train"]
     assert max_similarity([r.text for r in mine if r.split == "train"], test_side).max() <= SIMILARITY_LIMIT
     assert len(hd.load("grid", split="test-blind-6")) == BLIND6["grid"][0]
-
-
-# test-blind-7 (corpus 2.8, both envs, 520 lines each by writer Q, frozen in 1ce841c):
-# env -> (count after the drops, SHA-256 frozen with, drops: repeating train, a test-side text, near train)
-BLIND7 = {
-    "grid": (478, "55512ea6a83f2be36d868670727ae29df7aae60ca5048990d715ab1b4de9ee0b", (12, 14, 16)),
-    "robot": (500, "81b219490fe9568a1ad4ba3fc372c487188d0a2b019ff655252ff63b296a1634", (4, 11, 5)),
-}
-
-
-@pytest.mark.parametrize("env", ENVS)
-def test_seventh_blind_split_is_frozen_and_yields_to_the_training_side(env):
-    """test-blind-7 (corpus 2.8, grid and robot): loads for both envs with its count, its source file still has
-    the SHA-256 it was frozen with, and none of its texts repeats another text of the corpus or is more than
-    the limit similar to a training text (writers O and P included): the training side wins."""
-    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity, normalise
-    from hazardworld.datasets.store import sha256_bytes
-
-    size, sha256, drops = BLIND7[env]
-    blind = hd.load(env, split="test-blind-7")
-    assert len(blind) == size and {r.source for r in blind} == {"blind"}
-    assert len(hd.default_source().texts(env, "test-blind-7", "budgetary")) > 0
-    src = data_root() / "sources" / "blind" / f"{env}_blind7.jsonl"
-    assert sha256_bytes(src.read_bytes()) == src.with_suffix(".sha256").read_text().split()[0] == sha256
-    lines = {normalise(json.loads(line)["text"]) for line in src.read_text("utf-8").splitlines()}
-    assert len(lines) == 520 and {normalise(r.text) for r in blind} <= lines
-    train = [r.text for r in hd.load(env, split="train")]
-    assert max_similarity([r.text for r in blind], train).max() <= SIMILARITY_LIMIT
-    others = {normalise(r.text) for r in hd.load(env) if r.split != "test-blind-7"}
-    assert not {normalise(r.text) for r in blind} & others
-    counts = json.loads((data_root() / "manifest.json").read_text())["counts"][env]
-    assert tuple(counts[f"blind7_dropped_{k}"] for k in ("repeat_train", "repeat_test", "near_train")) == drops
-    assert size + sum(drops) == 520
 
 
 @pytest.mark.parametrize("env", ENVS)
