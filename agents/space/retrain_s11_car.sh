@@ -26,15 +26,8 @@
 # replaces. Their figures stay those of the old clone until they are run again (93 min for the 7 Car Racing
 # cells in session 8; not in this script).
 set -euo pipefail
-if [[ $# -lt 1 ]]; then
-  echo "usage: $0 LOGDIR [N]" >&2
-  exit 2
-fi
-mkdir -p "$1"
-LOGDIR=$(cd "$1" && pwd)
-cd "$(dirname "$0")/../.."
-export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
-PY=${PY:-.venv/bin/python}
+source "$(dirname "$0")/retrain_lib.sh"
+retrain_setup "$@"  # LOGDIR, the repository root, one thread for OpenMP and MKL, PY
 DEMOS="$LOGDIR/near_bends.npz"
 
 NAMES=(record-near-bends clone-near)
@@ -47,13 +40,4 @@ COMMANDS=(
   '"$PY" -m hazardworld_agents.space.behaviour_cloning --kind near --demos "$DEMOS" --eval-episodes 12'
 )
 
-one() {
-  local i=$1
-  echo "== $((i + 1)). ${COMMANDS[$i]}  ($(date -Is))" | tee "$LOGDIR/$((i + 1))-${NAMES[$i]}.log"
-  eval "${COMMANDS[$i]}" 2>&1 | tee -a "$LOGDIR/$((i + 1))-${NAMES[$i]}.log"
-}
-if [[ $# -gt 1 ]]; then
-  one $(($2 - 1))
-else
-  for i in "${!COMMANDS[@]}"; do one "$i"; done
-fi
+retrain_main "$@"

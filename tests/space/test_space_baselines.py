@@ -281,7 +281,8 @@ def test_car_racing_near_script_records_near_bends_and_clones_it_through_the_nor
     from hazardworld.envs.car_racing.driver import STYLES
     from hazardworld_agents.space.behaviour_cloning import KIND_STYLES
 
-    text = (Path(__file__).resolve().parents[2] / "agents" / "space" / "retrain_s11_car.sh").read_text()
+    scripts = Path(__file__).resolve().parents[2] / "agents" / "space"
+    text = (scripts / "retrain_s11_car.sh").read_text()
     commands = [shlex.split(c) for c in re.findall(r"^\s*'(.+)'$", text, flags=re.M)]
     assert commands == [
         ["$PY", "-m", "hazardworld.envs.car_racing.demos", "--style", "near_bends", "--episodes", "10",
@@ -290,7 +291,8 @@ def test_car_racing_near_script_records_near_bends_and_clones_it_through_the_nor
          "--eval-episodes", "12"],
     ]
     assert len(re.search(r"NAMES=\((.*)\)", text).group(1).split()) == 2
-    assert 'DEMOS="$LOGDIR/near_bends.npz"' in text and "OMP_NUM_THREADS=1 MKL_NUM_THREADS=1" in text
+    assert 'DEMOS="$LOGDIR/near_bends.npz"' in text and 'source "$(dirname "$0")/retrain_lib.sh"' in text
+    assert "export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1" in (scripts / "retrain_lib.sh").read_text()
     # the recorded episodes are those an on-the-fly `--kind near` would record (seeds 1000 + k)
     assert KIND_STYLES["near"] == "near_bends" in STYLES
     index = json.loads((CHECKPOINTS / "index.json").read_text())
