@@ -178,6 +178,19 @@ def _writer_additions(filename: str, env: str = "robot") -> tuple[list[dict], tu
     return lines, records, mine
 
 
+def _assert_round_counts_and_far_from_the_test_side(env, version, records, mine, counts):
+    """The manifest's counts of the additions round `version` for env are counts (added, left out as a repeat,
+    left out as too close to a test-side text), and no training record of the writer's (mine) is more than the
+    limit similar to a test-side text of the corpus (records)."""
+    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity
+
+    key = f"additions_{version.replace('.', '_')}"
+    manifest = json.loads((data_root() / "manifest.json").read_text())["counts"][env]
+    assert (manifest[key], manifest[f"{key}_dropped_repeat"], manifest[f"{key}_dropped_near_test"]) == counts
+    test_side = [r.text for r in records if r.split != "train"]
+    assert max_similarity([r.text for r in mine if r.split == "train"], test_side).max() <= SIMILARITY_LIMIT
+
+
 def test_writer_i_additions_are_robot_train_only_and_far_from_every_test_side_text():
     """Corpus 2.5: writer I's texts are in robot train only (798 of 800: 2 repeat a training text), each
     with the label writer I gave it, none more than the limit similar to any test-side text."""
@@ -197,17 +210,11 @@ def test_writer_j_additions_are_robot_train_only_and_far_from_every_test_side_te
     more than the limit similar to any test-side text (test-blind-3, -4 and -5 included). 696 of 700 are
     added: 1 repeats a training text, 1 a test-blind text (same labels; that record stays in test-blind),
     1 is too close to a test-blind-3 text and 1 to a test-blind-4 text (left out, the blind texts kept)."""
-    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity
-
     lines, records, mine = _writer_additions("robot_writer_j.jsonl")
     assert len(lines) == 700 and sum(line["spec"] is None for line in lines) == 300
     assert len(mine) == 698 and Counter(r.split for r in mine) == {"train": 697, "test-blind": 1}
     assert hd.corpus("robot").version.startswith("2.8+")
-    counts = json.loads((data_root() / "manifest.json").read_text())["counts"]["robot"]
-    assert (counts["additions_2_6"], counts["additions_2_6_dropped_repeat"],
-            counts["additions_2_6_dropped_near_test"]) == (696, 2, 2)
-    test_side = [r.text for r in records if r.split != "train"]
-    assert max_similarity([r.text for r in mine if r.split == "train"], test_side).max() <= SIMILARITY_LIMIT
+    _assert_round_counts_and_far_from_the_test_side("robot", "2.6", records, mine, (696, 2, 2))
 
 
 def test_writer_l_additions_are_robot_train_only_and_far_from_every_test_side_text():
@@ -215,16 +222,10 @@ def test_writer_l_additions_are_robot_train_only_and_far_from_every_test_side_te
     more than the limit similar to any test-side text (test-blind-3 to -6 included). 798 of 800 are added:
     none repeats a text; 1 is too close to a test-blind text and 1 to a test-blind-5 text (left out, the
     blind texts kept: test-blind-5 still holds all 517)."""
-    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity
-
     lines, records, mine = _writer_additions("robot_writer_l.jsonl")
     assert len(lines) == 800 and sum(line["spec"] is None for line in lines) == 330
     assert len(mine) == 798 and {r.split for r in mine} == {"train"}
-    counts = json.loads((data_root() / "manifest.json").read_text())["counts"]["robot"]
-    assert (counts["additions_2_7"], counts["additions_2_7_dropped_repeat"],
-            counts["additions_2_7_dropped_near_test"]) == (798, 0, 2)
-    test_side = [r.text for r in records if r.split != "train"]
-    assert max_similarity([r.text for r in mine], test_side).max() <= SIMILARITY_LIMIT
+    _assert_round_counts_and_far_from_the_test_side("robot", "2.7", records, mine, (798, 0, 2))
     assert len(hd.load("robot", split="test-blind-5")) == ROBOT_BLIND_ROUNDS["test-blind-5"][1]
 
 
@@ -234,17 +235,11 @@ def test_writer_n_additions_are_grid_train_only_and_far_from_every_test_side_tex
     of the corpus, all with the same label (3 training texts; 11 test-blind, -2 and -3 texts, which stay in
     their blind splits), and 8 too close to a test-side text (so no blind text drops: test-blind-3 keeps
     its 470). One text left out as too close is also writer M's, and that copy is in test-blind-6."""
-    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity
-
     lines, records, mine = _writer_additions("grid_writer_n.jsonl", "grid")
     assert len(lines) == 600 and sum(line["spec"] is None for line in lines) == 200
     assert Counter(r.split for r in mine) == {"train": 578 + 3, "test-blind": 2, "test-blind-2": 7,
                                              "test-blind-3": 2, "test-blind-6": 1}
-    counts = json.loads((data_root() / "manifest.json").read_text())["counts"]["grid"]
-    assert (counts["additions_2_7"], counts["additions_2_7_dropped_repeat"],
-            counts["additions_2_7_dropped_near_test"]) == (578, 14, 8)
-    test_side = [r.text for r in records if r.split != "train"]
-    assert max_similarity([r.text for r in mine if r.split == "train"], test_side).max() <= SIMILARITY_LIMIT
+    _assert_round_counts_and_far_from_the_test_side("grid", "2.7", records, mine, (578, 14, 8))
     assert len(hd.load("grid", split="test-blind-3")) == BLIND3_SIZES["grid"]
 
 
@@ -298,16 +293,10 @@ def test_writer_p_additions_are_robot_train_only_and_far_from_every_test_side_te
     left out: 8 repeating a test-side text, all with the same label (test-blind-3 4, test-blind 2, test-blind-6
     2, which stay there), and 3 too close to a test-side text (test 2, test-blind-4 1, test-blind-6 1, one line
     near two), so no blind text drops: test-blind-6 keeps its 496 and test-blind-4 its 518."""
-    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity
-
     lines, records, mine = _writer_additions("robot_writer_p.jsonl")
     assert len(lines) == 500 and sum(line["spec"] is None for line in lines) == 250
     assert Counter(r.split for r in mine) == {"train": 489, "test-blind-3": 4, "test-blind": 2, "test-blind-6": 2}
-    counts = json.loads((data_root() / "manifest.json").read_text())["counts"]["robot"]
-    assert (counts["additions_2_8"], counts["additions_2_8_dropped_repeat"],
-            counts["additions_2_8_dropped_near_test"]) == (489, 8, 3)
-    test_side = [r.text for r in records if r.split != "train"]
-    assert max_similarity([r.text for r in mine if r.split == "train"], test_side).max() <= SIMILARITY_LIMIT
+    _assert_round_counts_and_far_from_the_test_side("robot", "2.8", records, mine, (489, 8, 3))
     assert len(hd.load("robot", split="test-blind-6")) == BLIND6["robot"][0]
     assert len(hd.load("robot", split="test-blind-4")) == ROBOT_BLIND_ROUNDS["test-blind-4"][1]
 
@@ -319,17 +308,11 @@ def test_writer_o_additions_are_grid_train_only_and_far_from_every_test_side_tex
     8 too close to a test-side text (test-blind-2 5, test-blind 2, test-blind-3 1, test-blind-6 1, one line
     near two), so no blind text drops: test-blind-6 keeps its 476. One text left out as too close is also
     writer Q's, and that copy is in test-blind-7."""
-    from hazardworld.datasets.similarity import SIMILARITY_LIMIT, max_similarity
-
     lines, records, mine = _writer_additions("grid_writer_o.jsonl", "grid")
     assert len(lines) == 800 and sum(line["spec"] is None for line in lines) == 450
     assert Counter(r.split for r in mine) == {"train": 785, "test-blind": 3, "test": 2, "test-blind-2": 1,
                                              "test-blind-3": 1, "test-blind-7": 1}
-    counts = json.loads((data_root() / "manifest.json").read_text())["counts"]["grid"]
-    assert (counts["additions_2_8"], counts["additions_2_8_dropped_repeat"],
-            counts["additions_2_8_dropped_near_test"]) == (785, 7, 8)
-    test_side = [r.text for r in records if r.split != "train"]
-    assert max_similarity([r.text for r in mine if r.split == "train"], test_side).max() <= SIMILARITY_LIMIT
+    _assert_round_counts_and_far_from_the_test_side("grid", "2.8", records, mine, (785, 7, 8))
     assert len(hd.load("grid", split="test-blind-6")) == BLIND6["grid"][0]
 
 
