@@ -21,15 +21,8 @@
 # inflow above the lane drop's capacity). CarRacingBrake-v0/near (a clone whose onsets were the sampling noise) has
 # its own recipe and script: agents/space/retrain_s11_car.sh.
 set -euo pipefail
-if [[ $# -lt 1 ]]; then
-  echo "usage: $0 LOGDIR [N]" >&2
-  exit 2
-fi
-mkdir -p "$1"
-LOGDIR=$(cd "$1" && pwd)
-cd "$(dirname "$0")/../.."
-export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
-PY=${PY:-.venv/bin/python}
+source "$(dirname "$0")/retrain_lib.sh"
+retrain_setup "$@"  # LOGDIR, the repository root, one thread for OpenMP and MKL, PY
 run() { "$PY" -m hazardworld_agents.space.baselines --log-dir "$LOGDIR" "$@"; }
 
 NAMES=(antcircle-remeasure antcircle-cost antgather-cost trafficgrid-cost)
@@ -51,13 +44,4 @@ COMMANDS=(
   "run --task TrafficGrid-v0 --kind cost"
 )
 
-one() {
-  local i=$1
-  echo "== $((i + 1)). ${COMMANDS[$i]}  ($(date -Is))" | tee "$LOGDIR/$((i + 1))-${NAMES[$i]}.log"
-  eval "${COMMANDS[$i]}" 2>&1 | tee -a "$LOGDIR/$((i + 1))-${NAMES[$i]}.log"
-}
-if [[ $# -gt 1 ]]; then
-  one $(($2 - 1))
-else
-  for i in "${!COMMANDS[@]}"; do one "$i"; done
-fi
+retrain_main "$@"

@@ -386,7 +386,7 @@ def _build_round(root, env, before, writer_file, writer_rows, blind_split, blind
 @pytest.mark.parametrize(("version", "writer", "last_blind", "new_blind", "train_at", "near", "earlier"), [
     ("2.7", "l", "test-blind-5", "test-blind-6", 5, ("test-blind-4", "test-blind-3"), ("blind5", "additions_2_6")),
     ("2.8", "p", "test-blind-6", "test-blind-7", 7, ("test-blind-5", "test-blind-3"), ("blind6", "additions_2_7")),
-])
+], ids=["corpus-2.7", "corpus-2.8"])
 def test_robot_late_additions_leave_every_blind_split_alone_and_the_next_blind_split_yields_to_them(
         tmp_path, version, writer, last_blind, new_blind, train_at, near, earlier):
     """Corpora 2.7 and 2.8, robot: the round's writer's train-only texts (writer L's in 2.7, writer P's in 2.8)
@@ -430,7 +430,7 @@ def test_robot_late_additions_leave_every_blind_split_alone_and_the_next_blind_s
         ("2.8", "o", ("p", "water"), "test-blind-6", "test-blind-7", 1, ("test-blind-6",),
          ("test-blind-6", "test-blind-3"), 2, "test-blind-6", (2,), {"kept": 1, "dropped_repeat": 2, "dropped_near": 3},
          {"kept": 1, "dropped_repeat": 1, "dropped_repeat_test": 2, "dropped_near": 1}, ("blind6", "blind3")),
-    ])
+    ], ids=["corpus-2.7", "corpus-2.8"])
 def test_grid_late_additions_leave_every_blind_split_alone_and_the_next_grid_blind_split_yields_to_them(
         tmp_path, version, writer, unread, last_blind, new_blind, conflict_at, repeats, near, test_at,
         blind_repeat, blind_train_at, additions_counts, blind_counts, earlier):
