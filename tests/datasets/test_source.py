@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import statistics
 import time
 
 import gymnasium
@@ -60,12 +61,15 @@ def test_loading_is_cached_after_the_first_time():
     corpus._corpus.__wrapped__(str(data_root()), "grid")  # one parse of the grid corpus, bypassing the cache
     parse = time.perf_counter() - start
     misses = corpus._corpus.cache_info().misses
-    start = time.perf_counter()
-    for _ in range(5):
+    rounds = []
+    for _ in range(7):
+        start = time.perf_counter()
         src = CorpusSource()
         for kind in ("budgetary", "relational", "sequential"):
             src.texts("grid", "train", kind)
         src.map_seeds("grid", "train")
-    per_round = (time.perf_counter() - start) / 5
+        rounds.append(time.perf_counter() - start)
     assert corpus._corpus.cache_info().misses == misses  # nothing parsed again
-    assert per_round * 4 < parse  # about 12x here
+    # the median round: one round hit by the other test worker's burst (a mean of 0.086 s against a 0.18 s
+    # parse, once) says nothing about the cache
+    assert statistics.median(rounds) * 4 < parse  # about 10x here
