@@ -70,6 +70,6 @@ def test_loading_is_cached_after_the_first_time():
         src.map_seeds("grid", "train")
         rounds.append(time.perf_counter() - start)
     assert corpus._corpus.cache_info().misses == misses  # nothing parsed again
-    # the median round: one round hit by the other test worker's burst (a mean of 0.086 s against a 0.18 s
-    # parse, once) says nothing about the cache
-    assert statistics.median(rounds) * 4 < parse  # about 10x here
+    # the median round, well under one parse: about 10x under it on idle cores, 2x in a loaded full run (a
+    # mean round of 0.086 s against a 0.18 s parse once); the misses above are what proves the cache
+    assert statistics.median(rounds) * 1.5 < parse
