@@ -5,14 +5,10 @@
 A parse counts as correct when it is cost-equivalent to the label
 (:func:`hazardworld.constraints.equivalent`); exact match is reported beside it. Invalid
 recall: the share of invalid texts read as invalid. ECE: expected calibration error of the
-confidence against correctness, 10 equal-width bins. ``test-blind``, ``test-blind-2``,
-``test-blind-3``, ``test-blind-4``, ``test-blind-5``, ``test-blind-6`` and ``test-blind-7`` are read here and
-nowhere else in training or model selection; each is reported once per parser (``test-blind`` for the
-corpus-2.0 parser, ``test-blind-2`` for one trained on corpus 2.1, ``test-blind-3``, grid and robot, for one
-trained on corpus 2.3, ``test-blind-4``, robot only, for one trained on corpus 2.5, ``test-blind-5``, robot
-only, for one trained on corpus 2.6, ``test-blind-6``, grid and robot, for one trained on corpus 2.7,
-``test-blind-7``, grid and robot, for one trained on corpus 2.8). ``test-blind-4``, ``test-blind-5``,
-``test-blind-6`` and ``test-blind-7`` are scored only when named (``--split test-blind-7``), never by default;
+confidence against correctness, 10 equal-width bins. The blind splits (``BLIND_SPLITS``, every
+``test-blind*`` split of :data:`hazardworld.datasets.SPLITS`) are read here and nowhere else in training or
+model selection; each is reported once (agents/polco/RESULTS.md names the model each was read for). The
+later rounds (``ON_REQUEST``) are scored only when named (``--split test-blind-7``), never by default;
 a split an env's corpus does not hold is skipped.
 """
 
