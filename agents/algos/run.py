@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from hazardworld_agents.algos.registry import get_algorithm
+from hazardworld_agents.core.numerics import numeric_platform
 from hazardworld_agents.core.run import RunFolder
 
 
@@ -37,7 +38,8 @@ def run_training(
     config = build_config(algo, config_file, overrides)
     learner = cls(env_id, config, seed=seed)
     run = RunFolder(out)
-    run.write_config({"algo": algo, "env_id": env_id, "steps": steps, "seed": seed, "config": config.to_dict()})
+    run.write_config({"algo": algo, "env_id": env_id, "steps": steps, "seed": seed, "config": config.to_dict(),
+                      "numerics": numeric_platform()})
     t0 = time.perf_counter()
     try:
         rows = learner.learn(steps, log=run.log, callback=on_update)

@@ -9,6 +9,21 @@ import re
 POLCO_AGENTS = ("polco", "cf-pcpo", "cf-trpo", "cf-ppo-lag", "ppo-lag-blind")
 # the robot agents with presets (agents.polco.robot_train.ROBOT_AGENTS)
 ROBOT_AGENTS = ("polco-robot", "cf-cpo-robot", "cf-trpo-robot")
+# the environment modules whose trajectories are chaotic in the last bit of an action (MuJoCo bodies)
+MUJOCO_ENV_MODULES = ("hazardworld.envs.robot.", "hazardworld.envs.mujoco.")
+
+
+def pins_mkl(algo: str | None, env_id: str | None) -> bool:
+    """Whether this training run steps MuJoCo: then MKL's per-CPU kernels would change its trajectories across
+    machines (agents/RESULTS-space.md, "Ant determinism"), so the run computes in MKL's COMPATIBLE branch."""
+    if algo in ROBOT_AGENTS:
+        return True
+    if algo in POLCO_AGENTS or env_id is None:
+        return False
+    from hazardworld_agents.core.rollout import env_spec
+
+    spec = env_spec(env_id)  # an unknown id fails here, naming it
+    return isinstance(spec.entry_point, str) and spec.entry_point.startswith(MUJOCO_ENV_MODULES)
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -44,6 +59,10 @@ def run(args: argparse.Namespace) -> int:
             cls = get_algorithm(name)
             print(f"{name:<10} {cls.__name__:<8} {(cls.__doc__ or '').strip().splitlines()[0] if cls.__doc__ else ''}")
         return 0
+    if pins_mkl(args.algo, getattr(args, "env", None)):
+        from hazardworld.scoring.provenance import pin_mkl_branch
+
+        pin_mkl_branch()  # before any tensor work: MKL reads it at its first call; an explicit MKL_CBWR wins
     if args.algo in POLCO_AGENTS:
         from hazardworld_agents.polco.train import run_cli
 

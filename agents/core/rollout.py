@@ -25,17 +25,22 @@ def true_cost(obs: Mapping[str, Any], info: Mapping[str, Any]) -> np.ndarray:
     return np.asarray(info["cost"], dtype=np.float64)
 
 
-def make_vector_env(env_id: str, num_envs: int, **kwargs: Any) -> VectorEnv:
-    """`gymnasium.make_vec` with the id's native batched engine where registered, else a SyncVectorEnv."""
+def env_spec(env_id: str) -> gymnasium.envs.registration.EnvSpec:
+    """The registered spec of a HazardWorld or toy id; an unknown id is a ValueError naming it."""
     import hazardworld  # noqa: F401  (registers the HazardWorld ids)
     import hazardworld_agents.core.toy_envs  # noqa: F401  (registers the toy ids)
 
-    if num_envs < 1:
-        raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
     try:
-        spec = gymnasium.spec(env_id)
+        return gymnasium.spec(env_id)
     except gymnasium.error.Error as exc:
         raise ValueError(f"unknown environment id {env_id!r}: {exc}") from None
+
+
+def make_vector_env(env_id: str, num_envs: int, **kwargs: Any) -> VectorEnv:
+    """`gymnasium.make_vec` with the id's native batched engine where registered, else a SyncVectorEnv."""
+    if num_envs < 1:
+        raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
+    spec = env_spec(env_id)
     mode = "vector_entry_point" if spec.vector_entry_point is not None else "sync"
     return gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode, **kwargs)
 

@@ -33,6 +33,7 @@ from hazardworld_agents.algos import CPO, PCPO, TRPO, CPOConfig, PCPOConfig, TRP
 from hazardworld_agents.algos.config import reject_unknown_keys
 from hazardworld_agents.baselines.constraint_fusion import count_parameters
 from hazardworld_agents.baselines.constraint_fusion_robot import RobotFusionEncoder, robot_vocab
+from hazardworld_agents.core.numerics import numeric_platform
 from hazardworld_agents.core.rollout import make_vector_env
 from hazardworld_agents.polco.bookkeeping import true_excess_cost
 from hazardworld_agents.polco.presets import Preset
@@ -146,7 +147,8 @@ def train_robot(
     algo, env = build_robot_agent(cfg, preset, env_kwargs, vocab, parser)
     config = {"agent": asdict(cfg), "preset": preset.to_dict(), "env": ROBOT_TRAIN_ENV,
               "env_kwargs": dict(env_kwargs or {}), "algorithm": algo.name, "cost_signal": COST_SIGNALS[cfg.agent],
-              "vocab": list(vocab) if vocab else None, "parameters": count_parameters(algo.actor)}
+              "vocab": list(vocab) if vocab else None, "parameters": count_parameters(algo.actor),
+              "numerics": numeric_platform()}
     write_text_atomic(run_dir / "config.json", json.dumps(config, indent=2))
     start = time.time()
     try:
