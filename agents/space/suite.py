@@ -172,10 +172,64 @@ def write_report(suite: SpaceSuite, out: Path, results: Sequence[dict[str, Any]]
         lines.append(f"| {r['task']} | {r['algo']} | {r['baseline'] or '-'} | {r['seed']} | {r['updates']} | "
                      f"{fmt(r['J_R'])} | {fmt(r['J_C'])} ({r['cost_limit']:g}) | {fmt(r['J_D'])} | "
                      f"{r['violations']:.1f} | {r['steps_per_s']:.0f} |")
+    comparisons = claim_rows(results)
+    if comparisons:
+        lines += ["", "## SPACE against each comparison (the research's claim: about 40% more reward, 10x fewer "
+                  "violations)", "", "reward gain: (J_R of SPACE - J_R of the other) / |J_R of the other|; "
+                  "x fewer violations: the other's training violations / SPACE's.", "",
+                  "| task | pi_B | against | reward gain | x fewer violations |", "|---|---|---|---|---|"]
+        lines += [f"| {c['task']} | {c['baseline']} | {c['against']} | {_signed_percent(c['reward_gain'])} | "
+                  f"{_times(c['violations_ratio'])} |" for c in comparisons]
+        for against, (gain, ratio, n) in claim_averages(comparisons).items():
+            lines.append(f"\n{against}, {n} rows: mean reward gain {_signed_percent(gain)}, geometric mean "
+                         f"{_times(ratio)} fewer violations.")
     write_text_atomic(out / "summary.md", "\n".join(lines) + "\n")
     for task in sorted({r["task"] for r in results}):
         plot_task(out, task, [r for r in results if r["task"] == task])
     return out / "summary.md"
+
+
+def claim_rows(results: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """SPACE's cell against every other cell of its task and seed that learnt from the same pi_B, and against
+    PCPO (no pi_B): the relative reward gain and how many times fewer training violations SPACE had.
+
+    A gain is None where the other's J_R is 0; a ratio is None where SPACE had no violations and the other did
+    (infinitely fewer), and 1.0 where neither had any."""
+    rows = []
+    for space in (r for r in results if r["algo"] == "space"):
+        peers = [r for r in results if r["task"] == space["task"] and r["seed"] == space["seed"]
+                 and r["algo"] != "space" and r["baseline"] in (space["baseline"], None)]
+        for other in peers:
+            gain = None if other["J_R"] == 0 else (space["J_R"] - other["J_R"]) / abs(other["J_R"])
+            if space["violations"] > 0:
+                ratio = other["violations"] / space["violations"]
+            else:
+                ratio = 1.0 if other["violations"] == 0 else None
+            rows.append({"task": space["task"], "baseline": space["baseline"], "seed": space["seed"],
+                         "against": other["algo"], "reward_gain": gain, "violations_ratio": ratio})
+    return rows
+
+
+def claim_averages(rows: Sequence[dict[str, Any]]) -> dict[str, tuple[float, float, int]]:
+    """Per compared algorithm: (mean reward gain, geometric mean of the violation ratios, rows), over the rows
+    where both are defined; the research averages over its tasks the same way (a mean of per-task figures)."""
+    out = {}
+    for against in dict.fromkeys(r["against"] for r in rows):
+        usable = [r for r in rows if r["against"] == against and r["reward_gain"] is not None
+                  and r["violations_ratio"] is not None and r["violations_ratio"] > 0]
+        if usable:
+            gain = sum(r["reward_gain"] for r in usable) / len(usable)
+            ratio = math.exp(sum(math.log(r["violations_ratio"]) for r in usable) / len(usable))
+            out[against] = (gain, ratio, len(usable))
+    return out
+
+
+def _signed_percent(value: float | None) -> str:
+    return "n/a" if value is None else f"{100 * value:+.1f}%"
+
+
+def _times(value: float | None) -> str:
+    return "inf" if value is None else f"{value:.2f}x"
 
 
 def plot_task(out: Path, task: str, results: Sequence[dict[str, Any]]) -> Path:

@@ -54,6 +54,7 @@ def test_runner_smoke_on_point_circle(tmp_path):
         assert config["config"]["cost_limit"] == 5.0
     summary = (tmp_path / "summary.md").read_text()
     assert "| point-circle | space | PointCircle-v0/near |" in summary
+    assert "| point-circle | PointCircle-v0/near | pcpo |" in summary  # the claim's comparison table
     assert (tmp_path / "plots" / "point-circle.png").stat().st_size > 10_000
 
 
@@ -82,3 +83,34 @@ def test_runner_resumes_and_reports_every_finished_cell(tmp_path, monkeypatch):
     # a smoke run's folders never pass for a full run's
     with pytest.raises(ValueError, match="smoke run, this one is full"):
         run_suite(suite, tmp_path, tasks=["point-circle"], smoke=False)
+
+
+def _result(task, algo, baseline, j_r, violations, seed=0):
+    return {"task": task, "algo": algo, "baseline": baseline, "seed": seed, "J_R": j_r, "violations": violations}
+
+
+def test_the_claim_rows_compare_space_with_its_own_pi_b_and_with_pcpo():
+    from hazardworld_agents.space.suite import claim_averages, claim_rows
+
+    results = [_result("t", "space", "T/near", 14.0, 1000.0), _result("t", "f_pcpo", "T/near", 10.0, 10_000.0),
+               _result("t", "space", "T/human", -5.0, 50.0), _result("t", "f_pcpo", "T/human", -10.0, 100.0),
+               _result("t", "pcpo", None, 20.0, 2000.0), _result("u", "pcpo", None, 1.0, 1.0),
+               _result("t", "pcpo", None, 1.0, 1.0, seed=1)]
+    rows = claim_rows(results)
+    got = {(r["baseline"], r["against"]): (r["reward_gain"], r["violations_ratio"]) for r in rows}
+    # SPACE meets the cells of its own pi_B and PCPO of its task and seed, never another pi_B, task or seed
+    assert got == {("T/near", "f_pcpo"): (pytest.approx(0.4), 10.0), ("T/near", "pcpo"): (pytest.approx(-0.3), 2.0),
+                   ("T/human", "f_pcpo"): (pytest.approx(0.5), 2.0), ("T/human", "pcpo"): (-1.25, 40.0)}
+    averages = claim_averages(rows)
+    assert averages["f_pcpo"] == (pytest.approx(0.45), pytest.approx(20 ** 0.5), 2)
+    assert averages["pcpo"] == (pytest.approx(-0.775), pytest.approx(80 ** 0.5), 2)
+
+
+def test_the_claim_rows_say_when_a_ratio_is_undefined():
+    from hazardworld_agents.space.suite import claim_averages, claim_rows
+
+    rows = claim_rows([_result("t", "space", "T/near", 0.0, 0.0), _result("t", "pcpo", None, 0.0, 5.0),
+                       _result("t", "d_pcpo", "T/near", 2.0, 0.0)])
+    got = {r["against"]: (r["reward_gain"], r["violations_ratio"]) for r in rows}
+    assert got == {"pcpo": (None, None), "d_pcpo": (-1.0, 1.0)}  # 0 violations against 5: infinitely fewer
+    assert claim_averages(rows) == {"d_pcpo": (-1.0, 1.0, 1)}  # rows without a figure stay out of the means
