@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Car Racing `near` (agents/RESULTS-space.md, "Car Racing `near`"): clone the SPACE baseline again from the
 # scripted driver's `near_bends` style (hazardworld/envs/car_racing/driver.py). That style has no nervous taps,
-# brakes only for a bend sharper than 0.8 rad, and holds a light brake (0.3) until it is down to the corner
-# speed. That gives about 5 onsets per 1000 steps, each a run of about 10 braking frames. The style `near` made
-# about 8.5 onsets per 1000 steps, about 2.6 frames each.
+# brakes only for a bend sharper than 0.8 rad, and holds the brake (0.6) until it is down to the corner speed.
+# That gives about 5 onsets per 1000 steps, each a run of about 5 braking frames. The style `near` made about 8.5
+# onsets per 1000 steps, about 2.6 frames each. (Session 12: with a 0.3 hold the clone measured J_C 15.3: its
+# sampled brake crossed 0 inside the light hold. Probes of the pedal, 0.6 / 1.0: J_C 4.0 / 6.8 on EVAL_SEED's
+# episodes, 4.25 / 9.0 on SELECT_SEED's.)
 # Command 1 records 10 full episodes of it (10,000 frames, about 50 braking events; the shipped clone had 2,000
 # frames and 17) with the demonstrations command, into LOGDIR. Command 2 clones that file by the unchanged
 # recipe (behaviour_cloning.py: the CNN, maximum likelihood, 15 epochs, batch 64, lr 1e-3). It measures the clone
@@ -19,12 +21,13 @@
 # Estimates are minutes on one free core, from the probes' CPU time (nice 15 on the loaded 2-core machine).
 # The driver records about 130 frames/s, cloning passes about 3,000 frames/s (15 epochs of 10,000 frames: about
 # 50 s), and the evaluation steps about 110 env steps/s. Total about 5 minutes.
-# Probe, at 3 of the 10 episodes (this style, seeds 1000-1002, the same commands): the clone measured J_C 4.1 +-
-# 0.55 on 8 episodes (EVAL_SEED), J_R 720.
+# Probe of the whole recipe with the 0.6 pedal (session 12, the same seeds and steps): demonstrations of 5, 5, 6,
+# 6, 5, 4, 7, 4, 7, 6 onsets; the clone J_C 4.0 +- 0.49, J_R 756 on 12 episodes (EVAL_SEED).
 #
 # Changes a quick-suite input: the Car Racing quick-suite cells whose pi_B is `near` learned from the clone this
 # replaces. Their figures stay those of the old clone until they are run again (93 min for the 7 Car Racing
-# cells in session 8; not in this script).
+# cells in session 8; not in this script: `python -m hazardworld_agents.space.suite --preset quick --task
+# car-racing`).
 set -euo pipefail
 source "$(dirname "$0")/retrain_lib.sh"
 retrain_setup "$@"  # LOGDIR, the repository root, one thread for OpenMP and MKL, PY
@@ -33,7 +36,7 @@ DEMOS="$LOGDIR/near_bends.npz"
 NAMES=(record-near-bends clone-near)
 COMMANDS=(
   # 1. ~1.5 min. 10 x 1000 steps of style near_bends; the log lists each episode's return and brake onsets.
-  #    Probe (seeds 1000-1002): 4, 6, 6 onsets, returns 786, 728, 714; 23 s CPU.
+  #    Probe (0.6 pedal): returns 786, 746, 710, 796, 724, 743, 741, 737, 746, 680.
   '"$PY" -m hazardworld.envs.car_racing.demos --style near_bends --episodes 10 --max-steps 1000 --seed 1000 --out "$DEMOS"'
   # 2. ~3 min: about 1 min cloning and 2 min for the 12 evaluation episodes (12,000 env steps). This
   #    overwrites CarRacingBrake-v0/near.pt and its index entry.

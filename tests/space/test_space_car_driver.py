@@ -46,12 +46,12 @@ def test_the_new_fields_default_to_the_earlier_driver():
 def test_near_bends_brakes_about_five_times_per_1000_steps_in_long_held_runs():
     style = STYLES["near_bends"]
     assert style.tap_rate == 0 and style.brake_hold and style.corner_brake  # brakes only for bends
-    # seed 1001 is the second of the recorded demonstrations (seeds 1000-1009); measured: 6 onsets, 55
-    # braking frames, return 728. Probes, seeds 1000-1003: 4, 6, 6, 5 onsets, 9.7 braking frames an onset.
+    # seed 1001 is the second of the recorded demonstrations (seeds 1000-1009); measured with the 0.6 pedal:
+    # 5 onsets, 23 braking frames. Seeds 1000-1003: 5, 5, 6, 6 onsets, 4.6-5.2 braking frames an onset.
     actions, onsets = _actions("near_bends", 1000, seed=1001)
     braking = actions[:, 2] > 0
     assert 3 <= len(onsets) <= 7
-    assert braking.sum() >= 6 * len(onsets)  # a held brake: runs of frames, not taps
+    assert braking.sum() >= 4 * len(onsets)  # a held brake: runs of frames, not taps (a tap is one frame)
     assert set(np.unique(actions[braking, 2]).tolist()) == {np.float32(style.brake_force)}
     assert not (actions[braking, 1] > 0).any()  # no gas while braking
 

@@ -50,8 +50,10 @@ STYLES: dict[str, DriverStyle] = {
     "cost": DriverStyle(target_speed=30.0, tap_rate=0.0, corner_brake=False),  # never brakes: J_C = 0, slow
     "reward": DriverStyle(target_speed=60.0, corner_speed=30.0, tap_rate=0.02),  # fast, brakes a lot
     "near": DriverStyle(tap_rate=0.003),  # brakes at bends and rarely otherwise (measured: ~8.5 per 1000 steps)
-    # the `near` baseline's source: no taps, one held brake per sharp bend, about 5 onsets per 1000 steps
-    "near_bends": DriverStyle(tap_rate=0.0, bend_angle=0.8, brake_force=0.3, brake_hold=True),
+    # the `near` baseline's source: no taps, one held brake per sharp bend, about 5 onsets per 1000 steps. The
+    # pedal is the default 0.6: a clone of a 0.3 hold, sampled with its noise, crossed 0 inside the hold and
+    # measured 15.3 onsets an episode (0.6: 4.0; 1.0: 6.8 and 9.0 on two episode sets; RESULTS-space.md)
+    "near_bends": DriverStyle(tap_rate=0.0, bend_angle=0.8, brake_force=0.6, brake_hold=True),
 }
 
 
