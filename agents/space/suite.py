@@ -180,9 +180,9 @@ def write_report(suite: SpaceSuite, out: Path, results: Sequence[dict[str, Any]]
                   "| task | pi_B | against | reward gain | x fewer violations |", "|---|---|---|---|---|"]
         lines += [f"| {c['task']} | {c['baseline']} | {c['against']} | {_signed_percent(c['reward_gain'])} | "
                   f"{_times(c['violations_ratio'])} |" for c in comparisons]
-        for against, (gain, ratio, n) in claim_averages(comparisons).items():
-            lines.append(f"\n{against}, {n} rows: mean reward gain {_signed_percent(gain)}, geometric mean "
-                         f"{_times(ratio)} fewer violations.")
+        for against, (gain, median, ratio, n) in claim_averages(comparisons).items():
+            lines.append(f"\n{against}, {n} rows: reward gain {_signed_percent(gain)} on average (median "
+                         f"{_signed_percent(median)}), geometric mean {_times(ratio)} fewer violations.")
     write_text_atomic(out / "summary.md", "\n".join(lines) + "\n")
     for task in sorted({r["task"] for r in results}):
         plot_task(out, task, [r for r in results if r["task"] == task])
@@ -210,17 +210,20 @@ def claim_rows(results: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     return rows
 
 
-def claim_averages(rows: Sequence[dict[str, Any]]) -> dict[str, tuple[float, float, int]]:
-    """Per compared algorithm: (mean reward gain, geometric mean of the violation ratios, rows), over the rows
-    where both are defined; the research averages over its tasks the same way (a mean of per-task figures)."""
+def claim_averages(rows: Sequence[dict[str, Any]]) -> dict[str, tuple[float, float, float, int]]:
+    """Per compared algorithm: (mean reward gain, median reward gain, geometric mean of the violation ratios,
+    rows), over the rows where both are defined. The research averages per-task figures; the median is beside
+    the mean because one task whose other cell barely learnt (a gain of +400%) can carry a mean alone."""
     out = {}
     for against in dict.fromkeys(r["against"] for r in rows):
         usable = [r for r in rows if r["against"] == against and r["reward_gain"] is not None
                   and r["violations_ratio"] is not None and r["violations_ratio"] > 0]
         if usable:
-            gain = sum(r["reward_gain"] for r in usable) / len(usable)
+            gains = sorted(r["reward_gain"] for r in usable)
+            mid = len(gains) // 2
+            median = gains[mid] if len(gains) % 2 else (gains[mid - 1] + gains[mid]) / 2
             ratio = math.exp(sum(math.log(r["violations_ratio"]) for r in usable) / len(usable))
-            out[against] = (gain, ratio, len(usable))
+            out[against] = (sum(gains) / len(gains), median, ratio, len(usable))
     return out
 
 

@@ -102,8 +102,13 @@ def test_the_claim_rows_compare_space_with_its_own_pi_b_and_with_pcpo():
     assert got == {("T/near", "f_pcpo"): (pytest.approx(0.4), 10.0), ("T/near", "pcpo"): (pytest.approx(-0.3), 2.0),
                    ("T/human", "f_pcpo"): (pytest.approx(0.5), 2.0), ("T/human", "pcpo"): (-1.25, 40.0)}
     averages = claim_averages(rows)
-    assert averages["f_pcpo"] == (pytest.approx(0.45), pytest.approx(20 ** 0.5), 2)
-    assert averages["pcpo"] == (pytest.approx(-0.775), pytest.approx(80 ** 0.5), 2)
+    assert averages["f_pcpo"] == (pytest.approx(0.45), pytest.approx(0.45), pytest.approx(20 ** 0.5), 2)
+    assert averages["pcpo"] == (pytest.approx(-0.775), pytest.approx(-0.775), pytest.approx(80 ** 0.5), 2)
+    # an outlier carries the mean, not the median
+    three = claim_rows([_result("t", "space", "T/near", 5.0, 1.0), _result("t", "pcpo", None, 1.0, 1.0),
+                        _result("u", "space", "U/near", 1.1, 1.0), _result("u", "pcpo", None, 1.0, 1.0),
+                        _result("v", "space", "V/near", 0.9, 1.0), _result("v", "pcpo", None, 1.0, 1.0)])
+    assert claim_averages(three)["pcpo"] == (pytest.approx(4 / 3), pytest.approx(0.1), 1.0, 3)  # +400%, +10%, -10%
 
 
 def test_the_claim_rows_say_when_a_ratio_is_undefined():
@@ -113,4 +118,4 @@ def test_the_claim_rows_say_when_a_ratio_is_undefined():
                        _result("t", "d_pcpo", "T/near", 2.0, 0.0)])
     got = {r["against"]: (r["reward_gain"], r["violations_ratio"]) for r in rows}
     assert got == {"pcpo": (None, None), "d_pcpo": (-1.0, 1.0)}  # 0 violations against 5: infinitely fewer
-    assert claim_averages(rows) == {"d_pcpo": (-1.0, 1.0, 1)}  # rows without a figure stay out of the means
+    assert claim_averages(rows) == {"d_pcpo": (-1.0, -1.0, 1.0, 1)}  # rows without a figure stay out of the means
