@@ -165,8 +165,16 @@ def finished(out: Path, cell: Cell, smoke: bool = False) -> dict[str, Any] | Non
 def write_report(suite: SpaceSuite, out: Path, results: Sequence[dict[str, Any]]) -> Path:
     """summary.json, summary.md and one plot per task (J_R, J_C, J_D, h_D against updates)."""
     write_text_atomic(out / "summary.json", json.dumps(list(results), indent=2) + "\n")
+    write_text_atomic(out / "summary.md", summary_markdown(suite.name, results))
+    for task in sorted({r["task"] for r in results}):
+        plot_task(out, task, [r for r in results if r["task"] == task])
+    return out / "summary.md"
+
+
+def summary_markdown(title: str, results: Sequence[dict[str, Any]]) -> str:
+    """The table of cells, then SPACE against each comparison (:func:`claim_rows`, :func:`claim_averages`)."""
     fmt = lambda v: "" if v is None else f"{v:.3f}"  # noqa: E731
-    lines = [f"# {suite.name}", "", "| task | algorithm | pi_B | seed | updates | J_R | J_C (h) | J_D | violations |"
+    lines = [f"# {title}", "", "| task | algorithm | pi_B | seed | updates | J_R | J_C (h) | J_D | violations |"
              " steps/s |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         lines.append(f"| {r['task']} | {r['algo']} | {r['baseline'] or '-'} | {r['seed']} | {r['updates']} | "
@@ -183,10 +191,7 @@ def write_report(suite: SpaceSuite, out: Path, results: Sequence[dict[str, Any]]
         for against, (gain, median, ratio, n) in claim_averages(comparisons).items():
             lines.append(f"\n{against}, {n} rows: reward gain {_signed_percent(gain)} on average (median "
                          f"{_signed_percent(median)}), geometric mean {_times(ratio)} fewer violations.")
-    write_text_atomic(out / "summary.md", "\n".join(lines) + "\n")
-    for task in sorted({r["task"] for r in results}):
-        plot_task(out, task, [r for r in results if r["task"] == task])
-    return out / "summary.md"
+    return "\n".join(lines) + "\n"
 
 
 def claim_rows(results: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
