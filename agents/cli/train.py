@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"{name:<10} {cls.__name__:<8} {(cls.__doc__ or '').strip().splitlines()[0] if cls.__doc__ else ''}")
         return 0
     if pins_mkl(args.algo, getattr(args, "env", None)):
-        from hazardworld.scoring.provenance import pin_mkl_branch
+        from hazardworld_agents.core.numerics import pin_mkl_branch
 
         pin_mkl_branch()  # before any tensor work: MKL reads it at its first call; an explicit MKL_CBWR wins
     if args.algo in POLCO_AGENTS:
